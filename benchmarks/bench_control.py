@@ -6,9 +6,9 @@
 import sys
 import time
 
-from missions.control_loop import ControlSimulation
-from missions.dataset import Recorder
-from missions.scenario import load_scene
+from missions.run.control_loop import ControlSimulation
+from missions.output.dataset import Recorder
+from missions.scenario.loading import load_scene
 
 SCENES = ("sphere_control", "paraboloid_fd050", "paraboloid_fd066")
 

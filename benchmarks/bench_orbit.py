@@ -16,9 +16,9 @@ SCENES = ("apophis_flyby", "leo_beam_x", "leo_beam_y", "leo_beam_z",
 
 CHILD = """
 import json, resource, sys, time
-from missions.coupling import OrbitSimulation
-from missions.dataset import Recorder
-from missions.scenario import load_scene
+from missions.run.coupling import OrbitSimulation
+from missions.output.dataset import Recorder
+from missions.scenario.loading import load_scene
 start = time.perf_counter()
 sim = OrbitSimulation(load_scene(sys.argv[1]))
 sim.run(Recorder())

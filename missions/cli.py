@@ -32,7 +32,7 @@ def _error(message):
 def _cmd_list(args):
     import tomllib
 
-    from missions.scenario import builtin_path, list_scenes
+    from missions.scenario.files import builtin_path, list_scenes
 
     names = list_scenes()
     if not names:
@@ -51,14 +51,14 @@ def _cmd_list(args):
 
 
 def _cmd_show(args):
-    from missions.scenario import load_scene
+    from missions.scenario.loading import load_scene
 
     sys.stdout.write(load_scene(args.scene, args.overrides).resolved_text)
     return EXIT_OK
 
 
 def _cmd_check(args):
-    from missions.scenario import load_scene
+    from missions.scenario.loading import load_scene
 
     scene = load_scene(args.scene, args.overrides)
     print(f"ok: {scene.name}")
@@ -66,12 +66,12 @@ def _cmd_check(args):
 
 
 def _cmd_run(args):
-    from missions.scenario import load_scene
+    from missions.scenario.loading import load_scene
 
     scene = load_scene(args.scene, args.overrides)
     output = args.output or scene.output["path"] or f"{scene.name}.nc"
 
-    from missions.runner import run_scene
+    from missions.api import run_scene
     from orbit.errors import OrbitError
     from structure.errors import StructureError
 
@@ -89,7 +89,7 @@ def _cmd_run(args):
 
 
 def _cmd_report(args):
-    from missions.report import main as report
+    from missions.output.report import main as report
 
     try:
         return report(args)
@@ -107,8 +107,8 @@ def _cmd_sweep(args):
 def _cmd_accuracy(args):
     from pathlib import Path
 
-    from missions import accuracy
-    from missions.quantities import parse_quantity
+    from missions.studies import accuracy
+    from missions.scenario.quantities import parse_quantity
 
     duration = None if args.duration is None else parse_quantity(args.duration, "time",
                                                                   file="--duration", field=())
@@ -249,7 +249,7 @@ def _parser():
 
 def main(argv=None):
     """Entry point of the ``missions`` command; returns the exit code."""
-    from missions.errors import ScenarioError
+    from missions.scenario.errors import ScenarioError
 
     args = _parser().parse_args(argv)
     try:

@@ -1,7 +1,7 @@
 """``missions sweep NAME --over KEY=V1|V2|... [--over ...] [-o DIR]``: one run per
 combination of the listed values (their Cartesian product), one dataset each,
 a CSV index of the runs and the comparison report of all of them
-(:mod:`missions.report`).
+(:mod:`missions.output.report`).
 
 Every combination is loaded and validated before the first run starts, so a
 bad value is reported (exit 2) without any time spent.
@@ -14,7 +14,7 @@ import itertools
 import re
 from pathlib import Path
 
-from missions.errors import ScenarioError
+from missions.scenario.errors import ScenarioError
 
 
 def parse_over(text: str) -> tuple[str, list[str]]:
@@ -39,9 +39,9 @@ def combinations(overs) -> list[list[tuple[str, str]]]:
 
 
 def main(args) -> int:
-    from missions.report import markdown
-    from missions.runner import run_scene
-    from missions.scenario import load_scene
+    from missions.output.report import markdown
+    from missions.api import run_scene
+    from missions.scenario.loading import load_scene
 
     out = Path(args.output or "sweep")
     combos = combinations(args.over)

@@ -83,6 +83,8 @@ EARTH = Body(
 APOPHIS = spherical_body("apophis", mass=4.0e10, radius=325.0 / 2.0)
 
 _BODIES = {b.name: b for b in (EARTH, APOPHIS)}
+#: Names of the built-in bodies (:func:`body_named`).
+BODY_NAMES = tuple(_BODIES)
 
 
 def body_named(name):

@@ -28,6 +28,8 @@ BROKEN = 2
 ACTUATOR = 3
 """Kind code of a flexible cell that also carries a uniaxial actuator (SPEC §7)."""
 KIND_CODES = {"flexible": FLEXIBLE, "rigid": RIGID, "broken": BROKEN, "actuator": ACTUATOR}
+#: The cell kinds, in code order (``KINDS[code]`` is the name).
+KINDS = tuple(KIND_CODES)
 """Kind name → code."""
 
 AIR_GAS_CONSTANT = 287.05
@@ -50,6 +52,17 @@ def _positive(name, value):
     if not (math.isfinite(v) and v > 0.0):
         raise InvalidInput(f"{name} must be positive and finite, got {value!r}")
     return v
+
+
+def gas_mass_for_volume(pressure, volume, gas_constant, temperature):
+    """Ideal-gas mass ``m = p V / (R_s T)``, kg, filling ``volume`` (m³) at ``pressure``
+    (Pa) and ``temperature`` (K) with specific gas constant ``gas_constant``
+    (J/(kg K)) (thesis Eq. 3-1).
+
+    >>> round(float(gas_mass_for_volume(100.0, 5e-4, 287.05, 293.0)) * 1e7, 3)
+    5.945
+    """
+    return pressure * np.asarray(volume, dtype=float) / (gas_constant * temperature)
 
 
 @dataclass(frozen=True)
@@ -146,7 +159,7 @@ class CellDesign:
 
     def gas_mass_for_volume(self, volume):
         """Gas mass ``m = p V / (R_s T)``, kg, filling ``volume`` (m³) at the set state (Eq. 3-1)."""
-        return self.pressure * np.asarray(volume, dtype=float) / (self.gas_constant * self.temperature)
+        return gas_mass_for_volume(self.pressure, volume, self.gas_constant, self.temperature)
 
     def gas_mass_for_radius(self, radius):
         """Gas mass, kg, giving the inner radius ``radius`` (m): ``p (4/3 π r³)/(R_s T)`` (Eq. 3-1, 3-25)."""

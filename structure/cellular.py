@@ -19,9 +19,10 @@ from typing import Callable, Sequence
 import numpy as np
 
 from .beams import SectionProperties
-from .cells import CellDesign, CellProperties, cell_properties, ruptured_cells
+from .cells import DEFAULT_RIGID_FACTOR, CellDesign, CellProperties, cell_properties, ruptured_cells
 from .gas import PROFILES, ramp_fraction
 from .errors import CellRuptured, InvalidInput
+from .faces import face_centres
 from .lattice import Lattice
 
 
@@ -86,7 +87,7 @@ class CellArray:
 
     def __init__(self, lattice: Lattice, design: CellDesign, gas_mass: Callable[[float], np.ndarray],
                  actuators: Sequence[UniaxialActuator] = (), thermal: Sequence[ThermalLoad] = (),
-                 rigid_factor: float = 100.0, stop_on_rupture: bool = True):
+                 rigid_factor: float = DEFAULT_RIGID_FACTOR, stop_on_rupture: bool = False):
         self.lattice = lattice
         self.design = design
         self.gas_mass = gas_mass
@@ -157,4 +158,4 @@ class CellArray:
         """Centres (c_top, 3) of the ``+z`` faces of the top-layer cells, ordered by cell id."""
         faces = self.lattice.faces_on("+z")
         order = np.argsort(self.lattice.face_cell[faces])
-        return x[self.lattice.face_nodes[faces[order]]].mean(axis=1)
+        return face_centres(x, self.lattice.face_nodes[faces[order]])

@@ -50,10 +50,10 @@ class AlphaSettings:
     ``"consistent"``: the exact derivative).
     """
 
-    rho_inf: float = 0.8
+    rho_inf: float = 0.9
     step: float = 1e-2
     adaptive: bool = True
-    tolerance: float = 1e-5
+    tolerance: float = 1e-3
     min_step: float = 1e-8
     max_step: float = np.inf
     newton_tol: float = 1e-2

@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .cells import KINDS  # the cell kinds (thesis §3.2.3), declared with their physics
 from .errors import InvalidInput
 from .frame import Frame
 
@@ -32,9 +33,6 @@ SURFACES = ("-x", "+x", "-y", "+y", "-z", "+z")
 FACE_CORNERS = np.array([(0, 4, 6, 2), (1, 3, 7, 5), (0, 1, 5, 4),
                          (2, 6, 7, 3), (0, 2, 3, 1), (4, 5, 7, 6)])
 FACE_NORMALS = np.array([(-1, 0, 0), (1, 0, 0), (0, -1, 0), (0, 1, 0), (0, 0, -1), (0, 0, 1)], float)
-
-#: Cell kind codes (thesis §3.2.3).
-KINDS = ("flexible", "rigid", "broken", "actuator")
 
 
 @dataclass

@@ -25,7 +25,7 @@ from .frame import Frame
 from .rotations import exp_so3
 
 FORMULATIONS = ("corotational", "linear")
-MASS_MODELS = ("lumped", "consistent")
+MASS_MODELS = ("consistent", "lumped")
 
 #: A load is ``load(t, x, v) -> (n, 6)`` nodal forces (N) and moments (N m), global axes.
 Load = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
@@ -83,7 +83,7 @@ class StructuralModel:
 
     def __init__(self, frame: Frame, sections: Callable[[float], SectionProperties],
                  formulation="corotational", mass="lumped", damping_alpha=0.0,
-                 damping_beta=0.0, held_nodes: Sequence[int] = (), loads: Sequence[Load] = ()):
+                 damping_beta=0.05, held_nodes: Sequence[int] = (), loads: Sequence[Load] = ()):
         if formulation not in FORMULATIONS:
             raise InvalidInput(f"formulation {formulation!r} is not one of {', '.join(FORMULATIONS)}")
         if mass not in MASS_MODELS:

@@ -32,49 +32,6 @@ from scipy.optimize import minimize_scalar
 from .errors import InvalidInput
 
 
-def _quads(node_xyz, face_nodes) -> np.ndarray:
-    x = np.asarray(node_xyz, dtype=float)
-    f = np.asarray(face_nodes)
-    if x.ndim != 2 or x.shape[1] != 3:
-        raise InvalidInput(f"node positions must have shape (n, 3), got {x.shape}")
-    if f.ndim != 2 or f.shape[1] != 4:
-        raise InvalidInput(f"face nodes must have shape (f, 4), got {f.shape}")
-    return x[f]
-
-
-def face_centres(node_xyz, face_nodes) -> np.ndarray:
-    """Centres (f, 3) [m] of quadrilateral faces: the mean of their 4 corners."""
-    return _quads(node_xyz, face_nodes).mean(axis=1)
-
-
-def face_normals(node_xyz, face_nodes, *, corner_order: str = "cyclic", towards=None) -> np.ndarray:
-    """Unit normals (f, 3) of quadrilateral faces from the cross product of the diagonals.
-
-    ``corner_order``: ``"cyclic"`` (corners 0-1-2-3 around the face, as the
-    lattice's ``face_nodes``, counter-clockwise seen from outside: the normal is
-    then outward): ``n ∝ (p2 − p0) × (p3 − p1)``; or ``"tensor"`` (local order
-    (0,0) (1,0) (0,1) (1,1), the same face as cyclic 0-1-3-2):
-    ``n ∝ (p3 − p0) × (p2 − p1)``.  ``towards`` (3,) or
-    (f, 3), if given, flips each normal to have a non-negative component along
-    it (e.g. +z for a dish facing +z).  A degenerate face raises InvalidInput.
-    """
-    q = _quads(node_xyz, face_nodes)
-    if corner_order == "cyclic":
-        n = np.cross(q[:, 2] - q[:, 0], q[:, 3] - q[:, 1])
-    elif corner_order == "tensor":
-        n = np.cross(q[:, 3] - q[:, 0], q[:, 2] - q[:, 1])
-    else:
-        raise InvalidInput(f"corner_order must be 'cyclic' or 'tensor', got {corner_order!r}")
-    norm = np.linalg.norm(n, axis=1)
-    if np.any(norm <= 0.0):
-        raise InvalidInput("degenerate face (collinear diagonals)")
-    n = n / norm[:, None]
-    if towards is not None:
-        t = np.broadcast_to(np.asarray(towards, dtype=float), n.shape)
-        n = np.where((np.einsum("ij,ij->i", n, t) < 0.0)[:, None], -n, n)
-    return n
-
-
 def reflect(d, n) -> np.ndarray:
     """Specular reflection of direction(s) d on unit normal(s) n: ``r = d − 2 (d·n) n``.
 

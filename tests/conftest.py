@@ -12,11 +12,10 @@ import socket
 import numpy as np
 import pytest
 from structure.beams import SectionProperties
-from structure.cellular import CellArray
-from structure.cells import CellDesign, CellMaterial, cell_properties, kind_codes
+from structure.cell_structure import build_cell_structure
+from structure.cells import CellDesign, CellMaterial, kind_codes
 from structure.frame import chain
 from structure.gas import GasSchedule
-from structure.lattice import Lattice
 from structure.model import StructuralModel
 
 MATERIAL = CellMaterial.from_poisson(1.5e6, 0.49, 1030.0)
@@ -34,7 +33,7 @@ def uniform_sections(n_elements, *, E=70e9, G=26e9, A=1e-4, Iy=1e-9, Iz=1e-9, J=
 
 
 def chain_model(n_elements, length, *, held=(0,), axis=(1.0, 0.0, 0.0), loads=(),
-                mass_model="lumped", formulation="corotational", **section):
+                mass_model="lumped", formulation="corotational", damping_beta=0.0, **section):
     """A straight uniform chain of ``n_elements`` beams of total ``length`` (m).
 
     ``section`` overrides the keyword properties of :func:`uniform_sections` (``L0`` and
@@ -44,6 +43,7 @@ def chain_model(n_elements, length, *, held=(0,), axis=(1.0, 0.0, 0.0), loads=()
     section.setdefault("L0", length / n_elements)
     p = uniform_sections(n_elements, **section)
     return StructuralModel(frame, lambda t: p, formulation=formulation, mass=mass_model,
+                           damping_beta=damping_beta,
                            held_nodes=held, loads=list(loads))
 
 
@@ -53,18 +53,15 @@ def cell_structure(shape, *, gas=None, initial_gas=INFLATED_GAS, design=DESIGN, 
 
     The cells hold ``initial_gas`` (kg each; default: inflated to the reference
     radius) plus what the ``gas`` schedule components add; the lattice's edge is
-    the mean rest length of that initial state, as ``missions.scene`` builds it.
+    the mean rest length of that initial state, as ``missions.run.build`` builds it.
     """
     n_cells = int(np.prod(shape))
-    codes = kind_codes(kinds, n_cells)
-    schedule = GasSchedule(n_cells, gas or (), initial_mass=initial_gas, kind=codes)
-    edge = float(np.mean(cell_properties(schedule.mass(0.0), design, kind=codes).rest_length))
-    lattice = Lattice(tuple(shape), edge)
-    lattice.cell_kind[:] = codes
-    cells = CellArray(lattice, design, schedule.mass, actuators)
-    model = StructuralModel(lattice.frame, cells.sections, mass=mass_model, damping_beta=damping_beta,
-                            held_nodes=held)
-    return lattice, cells, model
+    schedule = GasSchedule(n_cells, gas or (), initial_mass=initial_gas,
+                           kind=kind_codes(kinds, n_cells))
+    built = build_cell_structure(shape, design, schedule, actuators=actuators, held=held,
+                                 stop_on_rupture=True, centred=False, mass=mass_model,
+                                 damping_beta=damping_beta)
+    return built.lattice, built.cells, built.model
 
 
 def rotation_about(axis, angle):

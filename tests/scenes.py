@@ -65,8 +65,8 @@ step = "0.01 s"
 
 def run_orbit(scene):
     """Run ``scene`` through its OrbitSimulation; returns (simulation, recorder)."""
-    from missions.coupling import OrbitSimulation
-    from missions.dataset import Recorder
+    from missions.run.coupling import OrbitSimulation
+    from missions.output.dataset import Recorder
 
     sim = OrbitSimulation(scene)
     recorder = Recorder()

@@ -8,7 +8,7 @@ import pytest
 from missions import cli
 from scenes import silicone_scene
 
-from missions.accuracy import COLUMNS, Rung, errors, rigid_fit, run_study, Trajectory
+from missions.studies.accuracy import COLUMNS, Rung, errors, rigid_fit, run_study, Trajectory
 
 SCENE = silicone_scene("tiny", "2 s", (2, 2, 2), output_interval="0.25 s",
                        structure='damping_beta = "0.05 s"', rest="""
@@ -58,7 +58,7 @@ def test_error_decreases_as_the_tolerance_tightens(tiny):
 
 
 def test_cli_writes_the_table_with_its_columns(tiny, tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr("missions.accuracy.default_ladder", lambda scene: [
+    monkeypatch.setattr("missions.studies.accuracy.default_ladder", lambda scene: [
         Rung("loose", ("solver.tolerance=0.01",)), Rung("tight", ("solver.tolerance=1e-4",))])
     out = tmp_path / "table.csv"
     code = cli.main(["accuracy", str(tiny), "-o", str(out), "--duration", "0.5 s"])

@@ -9,7 +9,8 @@ import pytest
 
 from scenes import BASE
 
-from missions import cli, scenario
+from missions import cli
+from missions.scenario import files
 
 MISSIONS = [sys.executable, "-m", "missions.cli"]
 
@@ -26,7 +27,7 @@ def builtins(tmp_path, monkeypatch):
     folder.mkdir()
     (folder / "base.toml").write_text(BASE)
     (folder / "child.toml").write_text('extends = "base"\n[scene]\ntitle = "Child"\n')
-    monkeypatch.setattr(scenario, "_builtin_dir", lambda: folder)
+    monkeypatch.setattr(files, "_builtin_dir", lambda: folder)
     return folder
 
 
@@ -134,7 +135,7 @@ class _Stream:
 @pytest.mark.parametrize("tty, quiet, drawn", [(True, False, True), (True, True, False),
                                                (False, False, False)])
 def test_progress_bar_only_on_a_terminal_and_not_quiet(tty, quiet, drawn):
-    from missions.progress import progress
+    from missions.run.progress import progress
 
     stream = _Stream(tty)
     with progress(10.0, quiet, stream=stream) as bar:

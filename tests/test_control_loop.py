@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from missions.control_loop import ControlSimulation, neighbour_difference_matrix
-from missions.dataset import Recorder
-from missions.runner import run_scene
-from missions.scenario import load_scene
+from missions.run.control_loop import ControlSimulation, neighbour_difference_matrix
+from missions.output.dataset import Recorder
+from missions.api import run_scene
+from missions.scenario.loading import load_scene
 
 
 def _errors(recorder, sim):

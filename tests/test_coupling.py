@@ -18,10 +18,10 @@ import pytest
 from scenes import run_orbit as run
 import xarray as xr
 
-from missions.attitude import best_fit_quaternion
-from missions.coupling import OrbitSimulation, SurfaceCollision
-from missions.runner import run_scene
-from missions.scenario import load_scene
+from missions.run.attitude import best_fit_quaternion
+from missions.run.coupling import OrbitSimulation, SurfaceCollision
+from missions.api import run_scene
+from missions.scenario.loading import load_scene
 from structure.rotations import exp_so3, quaternion_to_matrix
 
 #: A 2 x 2 x 1 dish flying into Apophis's shadow within two minutes (the x extent of the
@@ -66,9 +66,9 @@ def test_com_stays_at_the_structure_frame_origin_through_a_shadow_entry():
 def test_a_scene_without_srp_or_drag_builds_and_evaluates_neither():
     code = textwrap.dedent("""
         import sys
-        from missions.scenario import load_scene
-        from missions.coupling import OrbitSimulation
-        from missions.dataset import Recorder
+        from missions.scenario.loading import load_scene
+        from missions.run.coupling import OrbitSimulation
+        from missions.output.dataset import Recorder
         for overrides in ([], ["effects.drag=true"]):
             scene = load_scene("leo_single_cell", ['scene.duration="600 s"', *overrides])
             sim = OrbitSimulation(scene)

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from missions import variables
-from missions.dataset import Recorder
-from missions.scenario import load_scene
-from missions.variables import VARIABLES, register_variable
+from missions.output import variables
+from missions.output.dataset import Recorder
+from missions.scenario.loading import load_scene
+from missions.output.variables import VARIABLES
 
 SCENE = """\
 [scene]
@@ -163,17 +163,29 @@ def test_unregistered_and_misshapen_variables_are_errors():
         recorder.record(1.0, element_nodes=np.zeros((2, 2)))
 
 
-def test_registered_extra_variable_and_nan_fill(scene):
-    register_variable("probe_displacement", ("time",), "m", "displacement of the tip node")
-    register_variable("probe_displacement", ("time",), "m", "displacement of the tip node")
-    with pytest.raises(ValueError, match="already registered"):
-        register_variable("probe_displacement", ("time",), "mm", "other")
+def test_variable_missing_from_a_sample_is_nan_filled(scene):
     recorder = Recorder()
     recorder.record(0.0, kinetic_energy=0.0)
-    recorder.record(1.0, kinetic_energy=1.0, probe_displacement=0.01)
+    recorder.record(1.0, kinetic_energy=1.0, newton_iterations=3)
     ds = recorder.to_dataset(scene)
-    assert np.isnan(ds.probe_displacement.values[0]) and ds.probe_displacement.values[1] == 0.01
-    assert ds.probe_displacement.attrs == {"units": "m", "long_name": "displacement of the tip node"}
+    assert np.isnan(ds.newton_iterations.values[0]) and ds.newton_iterations.values[1] == 3
+    assert ds.newton_iterations.attrs == {"units": "1",
+                                          "long_name": "Newton iterations of the last step"}
+
+
+def test_registry_is_the_same_whatever_is_imported_first():
+    """The registry is static: a study's variables validate in a fresh interpreter (issue 7)."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from missions.scenario.loading import load_scene; {first}"
+            "s = load_scene('fold_strip', ['output.variables=[\"fold_angle\"]']); "
+            "from missions.output.variables import VARIABLES; print(len(VARIABLES), s.output['variables'])")
+    outputs = [subprocess.run([sys.executable, "-c", code.format(first=first)], capture_output=True,
+                              text=True, check=True).stdout
+               for first in ("", "import missions.studies.fold; ", "import missions.studies.valve_network; ")]
+    assert outputs[0] == outputs[1] == outputs[2]
+    assert "fold_angle" in outputs[0]
 
 
 def test_output_variables_select_the_time_series(tmp_path):

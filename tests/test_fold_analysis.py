@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from missions.dataset import Recorder
-from missions.fold_analysis import FoldSweep
-from missions.scenario import load_scene
+from missions.output.dataset import Recorder
+from missions.studies.fold import FoldSweep
+from missions.scenario.loading import load_scene
 
 
 def test_fold_angle_against_plane_section_estimate():

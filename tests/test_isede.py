@@ -2,9 +2,9 @@
 
 import numpy as np
 
-from missions.dataset import Recorder
-from missions.isede import THESIS_TABLE_3, IsedeCombinations
-from missions.scenario import load_scene
+from missions.output.dataset import Recorder
+from missions.studies.isede import THESIS_TABLE_3, IsedeCombinations
+from missions.scenario.loading import load_scene
 
 
 def test_tip_displacements_and_superposition():

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from scenes import silicone_scene
 
-from missions.scenario import load_scene
-from missions.scene import build_structure
-from missions.simulation import StructureSimulation
+from missions.scenario.loading import load_scene
+from missions.run.build import build_structure
+from missions.run.simulation import StructureSimulation
 from structure.static import solve_static
 
 

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from structure.optics import (face_centres, face_normals, normal_best_focus, normal_spread,
-                              ray_best_focus, ray_spread, reflect, smallest_max_radius)
+from structure.faces import face_centres, face_normals
+from structure.optics import (normal_best_focus, normal_spread, ray_best_focus, ray_spread, reflect, smallest_max_radius)
 
 
 def faceted(surface, diameter, n):

@@ -5,9 +5,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from missions.optics_report import dataset_optics
-from missions.runner import run_scene
-from missions.scenario import load_scene
+from missions.output.optics import dataset_optics
+from missions.api import run_scene
+from missions.scenario.loading import load_scene
 
 
 @pytest.mark.parametrize("name", ["pattern_cross", "pattern_circle"])

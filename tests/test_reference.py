@@ -6,8 +6,8 @@ import pytest
 
 from scenes import silicone_scene
 
-from missions.scenario import load_scene
-from missions.simulation import StructureSimulation
+from missions.scenario.loading import load_scene
+from missions.run.simulation import StructureSimulation
 from structure.beams import SectionProperties
 from structure.errors import InvalidInput
 from structure.frame import chain

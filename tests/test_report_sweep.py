@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from scenes import silicone_scene
 
-from missions.dataset import Recorder
-from missions.report import summary
-from missions.scenario import load_scene
+from missions.output.dataset import Recorder
+from missions.output.report import summary
+from missions.scenario.loading import load_scene
 
 TINY = silicone_scene("tiny", "2 s", (2, 2, 1), output_interval="0.5 s",
                       rest='[[schedule]]\nkind = "inflate"\nduration = "1 s"\n')

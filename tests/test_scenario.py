@@ -6,10 +6,13 @@ from pathlib import Path
 
 import pytest
 
-from missions import schema
-from missions.errors import ScenarioError
-from missions.quantities import parse_quantity, parse_vector
-from missions.scenario import dumps_toml, load_scene, parse_override, pattern_weights
+from missions.scenario.format_reference import reference_markdown
+from missions.scenario.errors import ScenarioError
+from missions.scenario.quantities import parse_quantity, parse_vector
+from missions.scenario.loading import load_scene
+from missions.scenario.overrides import parse_override
+from missions.scenario.selections import pattern_weights
+from missions.scenario.toml_writer import dumps_toml
 from scenes import BASE
 
 
@@ -386,4 +389,4 @@ def test_toml_emitter_handles_awkward_values():
 
 def test_docs_hold_the_generated_field_reference():
     docs = Path(__file__).resolve().parents[1] / "docs" / "scenario_format.md"
-    assert schema.reference_markdown() in docs.read_text()
+    assert reference_markdown() in docs.read_text()

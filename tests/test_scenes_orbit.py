@@ -19,8 +19,8 @@ import pytest
 from scenes import run_orbit as run
 import xarray as xr
 
-from missions.runner import run_scene
-from missions.scenario import load_scene
+from missions.api import run_scene
+from missions.scenario.loading import load_scene
 from orbit.bodies import EARTH
 
 MU = EARTH.gm

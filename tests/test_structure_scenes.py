@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from missions.runner import run_scene
-from missions.scenario import load_scene
+from missions.api import run_scene
+from missions.scenario.loading import load_scene
 from structure.cells import cell_properties
-from missions.scene import cell_design
+from missions.run.build import cell_design
 
 
 def run(name, tmp_path, *overrides):

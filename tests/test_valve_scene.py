@@ -3,8 +3,8 @@
 import numpy as np
 import xarray as xr
 
-from missions.runner import run_scene
-from missions.scenario import load_scene
+from missions.api import run_scene
+from missions.scenario.loading import load_scene
 
 
 def test_valve_scene_smoke(tmp_path):

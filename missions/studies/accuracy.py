@@ -41,9 +41,10 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import ScenarioError
-from .scenario import dumps_toml, load_scene
-from .simulation import StructureSimulation
+from missions.scenario.errors import ScenarioError
+from missions.scenario.loading import load_scene
+from missions.scenario.toml_writer import dumps_toml
+from missions.run.simulation import StructureSimulation
 
 MIN_OUTPUTS = 10
 #: Scene duration of ``--quick`` (s).

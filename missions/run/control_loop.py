@@ -62,7 +62,7 @@ Dataset: one sample per cycle, at the cycle time ``n τ`` (``cycles + 1`` sample
 the last after the last action): ``control_error`` and ``control_action``
 (per cell; NaN error for cells that are not top cells), the error as a
 percentage of the initial range, node positions, gas and the optics of
-:mod:`missions.optics_report`.
+:mod:`missions.output.optics`.
 """
 
 from __future__ import annotations
@@ -77,9 +77,9 @@ from structure.integrators import GeneralizedAlpha
 from structure.errors import IntegrationFailed
 from structure.static import solve_static
 
-from .optics_report import focus_distances, top_surface_optics
-from .scene import alpha_settings, build_structure
-from .simulation import static_structure_variables
+from missions.output.optics import focus_distances, top_surface_optics
+from missions.run.build import alpha_settings, build_structure
+from missions.run.simulation import static_structure_variables
 
 #: Control period τ [s] of a statically settled loop without ``control.period``.  A static
 #: plant has no time scale; 1 s makes the thesis's ``Ki = 0.5``, ``Kd = 0.1`` (integral and

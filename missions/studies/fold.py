@@ -36,27 +36,10 @@ from structure.cellular import UniaxialActuator
 from structure.errors import InvalidInput
 from structure.static import solve_static
 
-from .scenario import load_scene
-from .scene import build_structure
-from .simulation import static_structure_variables
-from .variables import register_variable
+from missions.scenario.loading import load_scene
+from missions.run.build import build_structure
+from missions.run.simulation import static_structure_variables
 
-register_variable("strain", ("strain",), "1", "differential actuation strain: top cells +strain, "
-                  "bottom cells -strain along x")
-register_variable("cell_count", ("cell_count",), "1", "cells along the strip")
-register_variable("cell_size", ("cell_size",), "m", "initial cell size (edge length)")
-register_variable("fold_angle", ("cell_count", "strain"), "rad", "fold angle of the strip "
-                  "(total turning of its mid-surface), simulated")
-register_variable("fold_angle_estimate", ("cell_count", "strain"), "rad", "fold angle of the "
-                  "strip, plane-section estimate N (eps_top - eps_bottom)/2")
-register_variable("fold_height", ("cell_count", "strain"), "m", "height of a 180 degree fold of "
-                  "the strip's curvature (2 arc length / fold angle), simulated")
-register_variable("fold_height_estimate", ("cell_count", "strain"), "m", "height of a 180 degree "
-                  "fold, plane-section estimate 4 L/(eps_top - eps_bottom)")
-register_variable("cells_for_half_turn", ("cell_count", "strain"), "1", "cells a 180 degree fold "
-                  "needs at this strain, from the simulated angle per cell")
-register_variable("fold_height_map", ("strain", "cell_size"), "m", "height of a 180 degree fold "
-                  "against actuation strain and initial cell size (thesis Fig. 3-9)")
 
 
 def _overrides(scene) -> list[str]:

@@ -1,6 +1,6 @@
 """The time-domain run of a scene's structure: integrator, output sampling,
 impacts, and the hook through which an environment (the orbit coupling of
-:mod:`missions.coupling`) takes part in every segment.
+:mod:`missions.run.coupling`) takes part in every segment.
 
 A *segment* is the interval between two consecutive stops: output times,
 impacts and, when an environment is attached, its exchange times.  Loads that
@@ -16,16 +16,18 @@ from typing import Protocol
 import numpy as np
 import scipy.sparse.linalg as spla
 
+from structure.cells import KINDS
 from structure.integrators import GeneralizedAlpha
+from structure.lattice import SURFACES
 from structure.model import State
 from structure.reference import METHODS as REFERENCE_METHODS
 from structure.reference import ReferenceIntegrator
 
-from .scene import Structure, alpha_settings, build_structure
+from missions.run.build import Structure, alpha_settings, build_structure
 
 
 class Environment(Protocol):
-    """What an environment coupled to the structure provides (see :mod:`missions.coupling`)."""
+    """What an environment coupled to the structure provides (see :mod:`missions.run.coupling`)."""
 
     def stops(self, t0: float, t1: float) -> np.ndarray:
         """Exchange times in (t0, t1] (s)."""
@@ -43,6 +45,26 @@ class Environment(Protocol):
         """Extra time-independent dataset variables."""
 
 
+class Simulation(Protocol):
+    """What every kind of run provides to :func:`missions.api.run_scene`: the time
+    history of a structure (:class:`StructureSimulation`), the orbit-coupled run
+    (:class:`missions.run.coupling.OrbitSimulation`), the shape-control loop
+    (:class:`missions.run.control_loop.ControlSimulation`) and the studies of
+    :mod:`missions.studies`."""
+
+    def static_variables(self) -> dict:
+        """Time-independent dataset variables (name -> array)."""
+
+    def solver_settings(self) -> dict:
+        """The solver settings, written to the dataset's attributes."""
+
+    def statistics(self) -> dict:
+        """Counts and timings of the run (steps, iterations, ...)."""
+
+    def run(self, recorder, on_progress) -> None:
+        """Run to the end, recording samples; ``on_progress(t)`` after each stop."""
+
+
 def static_structure_variables(structure: Structure) -> dict:
     """The lattice description every dataset carries (SPEC §11)."""
     lat = structure.lattice
@@ -52,8 +74,8 @@ def static_structure_variables(structure: Structure) -> dict:
         "cell_nodes": lat.cell_nodes,
         "face_nodes": lat.face_nodes,
         "cell_index": lat.cell_index,
-        "face_surface": np.array(["-x", "+x", "-y", "+y", "-z", "+z"])[lat.face_surface],
-        "cell_kind": np.array(["flexible", "rigid", "broken", "actuator"])[lat.cell_kind],
+        "face_surface": np.array(SURFACES)[lat.face_surface],
+        "cell_kind": np.array(KINDS)[lat.cell_kind],
         "node_mass": structure.model.nodal_masses(0.0),
     }
 
@@ -61,7 +83,8 @@ def static_structure_variables(structure: Structure) -> dict:
 class StructureSimulation:
     """Run a scene's structure in time with generalised-α (SPEC §6), recording samples."""
 
-    def __init__(self, scene, structure: Structure | None = None, environment=None):
+    def __init__(self, scene, structure: Structure | None = None, environment=None,
+                 initial_state: State | None = None):
         self.scene = scene
         self.structure = structure or build_structure(scene)
         self.environment = environment
@@ -70,9 +93,11 @@ class StructureSimulation:
         if solver["integrator"] in REFERENCE_METHODS:
             self.integrator = ReferenceIntegrator(self.structure.model, solver["integrator"],
                                                   solver["rtol"], solver["atol"], 0.0,
+                                                  state=initial_state,
                                                   breakpoints=self.structure.breakpoints)
         else:
             self.integrator = GeneralizedAlpha(self.structure.model, self.settings, 0.0,
+                                               state=initial_state,
                                                breakpoints=self.structure.breakpoints)
         self._started = None
 

@@ -1,5 +1,6 @@
 """Scene data → structural objects: the lattice, cell design, gas schedule,
-actuators, loads and solver settings of a loaded :class:`missions.scenario.Scene`.
+actuators, loads and solver settings of a loaded :class:`missions.scenario.loading.Scene`
+(the structure itself comes from :func:`structure.cell_structure.build_cell_structure`).
 
 This is the units boundary: the scene holds validated SI floats; everything
 built here is a pure-SI kernel object from :mod:`structure`.
@@ -11,11 +12,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from structure.cell_structure import build_cell_structure
 from structure.cellular import CellArray, ThermalLoad, UniaxialActuator
-from structure.cells import CellDesign, CellMaterial, cell_properties
+from structure.cells import KINDS, CellDesign, CellMaterial
 from structure.gas import CentralTank, GasSchedule, Inflation, Leak, PumpTransfer, ValveFeed, Vent
 from structure.integrators import AlphaSettings
-from structure.lattice import KINDS, Lattice
+from structure.lattice import Lattice
 from structure.model import StructuralModel
 
 AXES = {"x": 0, "y": 1, "z": 2}
@@ -113,16 +115,16 @@ def ramps(scene):
     return actuators, thermal
 
 
-def held_nodes(scene, lattice: Lattice) -> np.ndarray:
-    """Node ids with all DOF fixed (``structure.held_nodes``)."""
+#: ``structure.held_nodes`` names -> lattice surface whose nodes are held.
+HELD_SURFACES = {"bottom_face": "-z", "top_face": "+z"}
+
+
+def held_nodes(scene):
+    """``structure.held_nodes``: node ids, a lattice surface name, or ``()`` for none."""
     held = scene.structure["held_nodes"]
     if held == "none":
-        return np.zeros(0, dtype=np.int64)
-    if held == "bottom_face":
-        return lattice.nodes_on("-z")
-    if held == "top_face":
-        return lattice.nodes_on("+z")
-    return np.asarray(held, dtype=np.int64)
+        return ()
+    return HELD_SURFACES.get(held, held) if isinstance(held, str) else np.asarray(held, np.int64)
 
 
 def uniform_gravity_load(model: StructuralModel, g: np.ndarray):
@@ -150,23 +152,18 @@ def build_structure(scene) -> Structure:
     initial = s["inflated_gas_mass"] if s["initial"] == "inflated" else 0.0
     gas = GasSchedule(n_cells, gas_components(scene, n_cells), initial_mass=initial, kind=kinds)
     actuators, thermal = ramps(scene)
-    edge = float(np.mean(cell_properties(gas.mass(0.0), design, kind=kinds,
-                                         rigid_factor=s["rigid_stiffness_factor"]).rest_length))
-    lattice = Lattice(tuple(s["cells"]), edge)
-    lattice.cell_kind[:] = kinds
-    cells = CellArray(lattice, design, gas.mass, actuators, thermal,
-                      rigid_factor=s["rigid_stiffness_factor"],
-                      stop_on_rupture=s["stop_on_rupture"])
-    model = StructuralModel(lattice.frame, cells.sections, formulation=s["formulation"],
-                            mass=s["mass"], damping_alpha=s["damping_alpha"],
-                            damping_beta=s["damping_beta"], held_nodes=held_nodes(scene, lattice))
-    m = model.nodal_masses(0.0)
-    lattice.frame.node_xyz -= (m[:, None] * lattice.frame.node_xyz).sum(0) / m.sum()
+    built = build_cell_structure(s["cells"], design, gas, actuators=actuators, thermal=thermal,
+                                 rigid_factor=s["rigid_stiffness_factor"],
+                                 stop_on_rupture=s["stop_on_rupture"], held=held_nodes(scene),
+                                 formulation=s["formulation"], mass=s["mass"],
+                                 damping_alpha=s["damping_alpha"],
+                                 damping_beta=s["damping_beta"])
+    model = built.model
     if scene.effects["gravity"] == "uniform":
         model.loads.append(uniform_gravity_load(model, scene.effects["uniform_gravity"]))
     impacts = [Impact(e["start"], e["node"], np.asarray(e["impulse"], dtype=float))
                for e in scene.schedule if e["kind"] == "impact"]
-    return Structure(lattice, design, gas, cells, model, impacts)
+    return Structure(built.lattice, design, gas, built.cells, model, impacts)
 
 
 def alpha_settings(scene) -> AlphaSettings:

@@ -1,5 +1,5 @@
-"""``missions run``: build a scene's simulation, run it with a progress bar, and
-write its dataset — complete, or marked incomplete with the reason when the run
+"""The Python entry point of a run (and of ``missions run``): build a scene's
+simulation, run it with a progress bar, and write its dataset — complete, or marked incomplete with the reason when the run
 ends early (a rupture, a failed step, a collision): what ran is never lost.
 """
 
@@ -11,8 +11,8 @@ from dataclasses import dataclass
 from orbit.errors import OrbitError
 from structure.errors import StructureError
 
-from .dataset import Recorder
-from .progress import progress
+from missions.output.dataset import Recorder
+from missions.run.progress import progress
 
 
 @dataclass
@@ -28,10 +28,10 @@ class RunResult:
 #: Studies a scene can run instead of a single time history: ``[analysis] kind`` →
 #: "module:class" (imported only when the scene asks for it).
 ANALYSES = {
-    "cell_inflation": "missions.cell_analysis:CellInflationAnalysis",
-    "fold_sweep": "missions.fold_analysis:FoldSweep",
-    "isede_combinations": "missions.isede:IsedeCombinations",
-    "valve_network": "missions.valve_analysis:ValveNetworkAnalysis",
+    "cell_inflation": "missions.studies.cell_inflation:CellInflationAnalysis",
+    "fold_sweep": "missions.studies.fold:FoldSweep",
+    "isede_combinations": "missions.studies.isede:IsedeCombinations",
+    "valve_network": "missions.studies.valve_network:ValveNetworkAnalysis",
 }
 
 
@@ -42,18 +42,19 @@ def build_simulation(scene):
     loop, ``[orbit]`` scenes the structure coupled to the orbit layer, others
     the structure alone.  Each exposes ``static_variables()``,
     ``solver_settings()``, ``statistics()`` and ``run(recorder, on_progress)``.
-    Only the modules the scene needs are imported.
+    Only the modules the scene needs are imported.  Every kind follows the
+    :class:`missions.run.simulation.Simulation` protocol.
     """
     if scene.analysis is not None:
         module, _, name = ANALYSES[scene.analysis["kind"]].partition(":")
         return getattr(importlib.import_module(module), name)(scene)
     if scene.control is not None:
-        from .control_loop import ControlSimulation
+        from missions.run.control_loop import ControlSimulation
         return ControlSimulation(scene)
     if scene.orbit is not None:
-        from .coupling import orbit_simulation
+        from missions.run.coupling import orbit_simulation
         return orbit_simulation(scene)
-    from .simulation import StructureSimulation
+    from missions.run.simulation import StructureSimulation
     return StructureSimulation(scene)
 
 

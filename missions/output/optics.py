@@ -12,7 +12,7 @@ Two spreads, never mixed (see :mod:`structure.optics`):
 The dish centre (origin) is :func:`structure.control.dish_centre` of the top
 face centres (the central cell's face for an odd array).  Usage on a dataset::
 
-    python -m missions.optics_report run.nc
+    python -m missions.output.optics run.nc
 """
 
 from __future__ import annotations
@@ -22,6 +22,7 @@ import sys
 import numpy as np
 
 from structure import optics
+from structure.faces import face_centres, face_normals
 from structure.errors import InvalidInput
 from structure.control import dish_centre
 
@@ -48,8 +49,8 @@ def top_surface_optics(x: np.ndarray, top_face_nodes: np.ndarray, distances) -> 
     [m] — the plane of least RMS radius (exact: the radii are affine in d) and
     that radius; ``ray_best_focus_max`` [m], the largest ray radius there.
     """
-    centres = optics.face_centres(x, top_face_nodes)
-    normals = optics.face_normals(x, top_face_nodes, towards=(0.0, 0.0, 1.0))
+    centres = face_centres(x, top_face_nodes)
+    normals = face_normals(x, top_face_nodes, towards=(0.0, 0.0, 1.0))
     origin = dish_centre(centres)
     out = {}
     for kind, spread, best in (("normal", optics.normal_spread, optics.normal_best_focus),

@@ -28,19 +28,9 @@ import numpy as np
 from structure.errors import InvalidInput
 from structure.static import solve_static
 
-from .scene import build_structure
-from .simulation import static_structure_variables
-from .variables import register_variable
+from missions.run.build import build_structure
+from missions.run.simulation import static_structure_variables
 
-register_variable("actuators", ("combination",), "1", "actuators on (1) or off (0), actuator 1 "
-                  "(nearest the mount) first")
-register_variable("tip_displacement", ("combination", "xyz"), "m", "displacement of the free end "
-                  "relative to the mount at the end of the stroke", frame="structure")
-register_variable("tip_displacement_superposed", ("combination", "xyz"), "m", "sum of the "
-                  "single-actuator tip displacements (the linear-superposition prediction)",
-                  frame="structure")
-register_variable("thesis_tip_displacement_y", ("combination",), "1", "y-displacement at the "
-                  "bottom from thesis Table 3 (unit not stated there)")
 
 #: Thesis Table 3 by combination label (actuator 1, 2, 3).
 THESIS_TABLE_3 = {"000": 0.00, "100": 3.39, "010": 1.93, "001": 0.87,

@@ -8,8 +8,7 @@ Usage::
     ...
     recorder.write("run.nc", scene, complete=False, reason="cell rupture at t = 12 s")
 
-Every variable must be in :data:`missions.variables.VARIABLES` (register
-scene-specific ones with :func:`missions.variables.register_variable`).
+Every variable must be in :data:`missions.output.variables.VARIABLES`.
 Variables never recorded are absent; a variable missing from some samples is
 filled with NaN there. With ``[output] variables`` a list, only those time
 series are written (the static lattice description always is).
@@ -23,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from missions import __version__
-from missions.variables import COMPONENT_LABELS, variable
+from missions.output.variables import COMPONENT_LABELS, variable
 
 SOURCE = f"cellular-inflatables {__version__}"
 
@@ -133,7 +132,7 @@ class Recorder:
 
         Parameters
         ----------
-        scene : missions.scenario.Scene
+        scene : missions.scenario.loading.Scene
         settings : dict, optional
             The solver settings actually used (default ``scene.solver``),
             written as JSON in the ``solver_settings`` attribute.
@@ -194,7 +193,7 @@ class Recorder:
             "scene_epoch": scene.epoch,
             "scenario": scene.resolved_text,
             "effects": ", ".join(scene.effects_list) or "none",
-            "solver_settings": json.dumps(scene.solver if settings is None else settings,
+            "solver_settings": json.dumps(dict(scene.solver) if settings is None else settings,
                                           sort_keys=True, default=str),
             "complete": "true" if complete else f"false: {reason}",
         }

@@ -18,15 +18,8 @@ from structure.lattice import Lattice
 from structure.modal import natural_modes
 from structure.model import StructuralModel
 
-from .scene import cell_design
-from .variables import register_variable
+from missions.run.build import cell_design
 
-register_variable("sample_gas_mass", ("sample",), "kg", "gas mass of the cell (sweep sample)")
-register_variable("sample_cell_radius", ("sample",), "m", "inner radius of the cell")
-register_variable("sample_edge_length", ("sample",), "m", "rest edge length of the cell, 2 r_o")
-register_variable("sample_first_frequency", ("sample",), "Hz",
-                  "first elastic natural frequency of the free cell")
-register_variable("sample_cell_mass", ("sample",), "kg", "cell mass, wall plus gas")
 
 
 class CellInflationAnalysis:

@@ -12,35 +12,7 @@ import numpy as np
 
 from structure.valves import architectures, architecture_table, checkerboard, isolate
 
-from .variables import register_variable
-
-_ARCH = ("architecture",)
-COLUMNS = {
-    "cell_valves": ("1", "valves between cells"),
-    "outlet_valves": ("1", "outlet valves to space"),
-    "valves": ("1", "valves in the colony"),
-    "gas_drawn": ("1", "gas units drawn from the source by the optimal plan for the target"),
-    "gas_vented": ("1", "gas units vented to space by the optimal plan"),
-    "operations": ("1", "fill and vent operations of the optimal plan"),
-    "valve_openings": ("1", "valve openings of the optimal plan"),
-    "thesis_valves": ("1", "valves in the colony, thesis Fig. 4-5 (NaN where not given)"),
-    "thesis_gas": ("1", "gas units, thesis Fig. 4-5 (NaN where not given)"),
-}
-ISOLATION = {
-    "isolation_closed_valves": ("1", "valves closed for good to isolate the damaged cells"),
-    "isolation_cut_off_cells": ("1", "intact cells left without a path to the source"),
-    "isolation_lost_targets": ("1", "target cells that can no longer be inflated"),
-    "isolation_rerouting_cost": ("1", "extra gas units the detour around the damaged cells "
-                                      "costs for the still-reachable target"),
-}
-register_variable("architecture", _ARCH, "1", "valve architecture of the colony")
-for _name, (_units, _long) in {**COLUMNS, **ISOLATION}.items():
-    register_variable(_name, _ARCH, _units, _long)
-register_variable("damaged_cell", ("damaged_cell",), "1", "grid ids (i + n j) of the isolated "
-                  "damaged cells")
-register_variable("target_pattern", ("colony_i", "colony_j"), "1", "target pattern (1 = full) "
-                  "indexed [i, j]")
-
+from missions.output.variables import VALVE_COLUMNS
 
 class ValveNetworkAnalysis:
     """``[analysis] kind = "valve_network"``: the colony table and damaged-cell isolation."""
@@ -65,7 +37,7 @@ class ValveNetworkAnalysis:
         rows = architecture_table(self.n, self.target)
         names = [r["architecture"] + ("+outlets" if r["outlets"] else "") for r in rows]
         recorder.add_static("architecture", np.array(names))
-        for name in COLUMNS:
+        for name in VALVE_COLUMNS:
             recorder.add_static(name, np.array([np.nan if r[name] is None else r[name]
                                                 for r in rows], dtype=float))
         on_progress(0.5 * self.scene.duration)

@@ -29,7 +29,7 @@ class Variable:
 
 _T = "time"
 
-#: name -> Variable. Extend with :func:`register_variable`.
+#: name -> Variable: every variable any run or study writes.
 VARIABLES = {
     # coordinates (labels of the component dimensions)
     "time": Variable((_T,), "s", "time since the scene epoch", standard_name="time"),
@@ -73,7 +73,7 @@ VARIABLES = {
                                     frame="structure_body_to_orbit"),
     "attitude_rsw_angles": Variable((_T, "rsw"), "rad", "angles of the structure body axes "
                                     "about R, S and W (intrinsic W-S-R sequence: first about "
-                                    "W, then S, then R; see missions.attitude.rsw_angles)",
+                                    "W, then S, then R; see missions.run.attitude.rsw_angles)",
                                     frame="rsw"),
     # environment
     "face_illumination": Variable((_T, "face"), "1", "illuminated fraction of the exterior face "
@@ -115,6 +115,78 @@ VARIABLES = {
     "wall_time": Variable((_T,), "s", "wall-clock time since the run started"),
 }
 
+# --------------------------------------------------------------------------- the studies' variables
+# Declared here, beside the run variables, so that the registry is the same whatever
+# was imported first (a scenario's ``output.variables`` is validated against it).
+
+#: Valve-network study columns (``[analysis] kind = "valve_network"``), one per architecture.
+VALVE_COLUMNS = {
+    "cell_valves": ("1", "valves between cells"),
+    "outlet_valves": ("1", "outlet valves to space"),
+    "valves": ("1", "valves in the colony"),
+    "gas_drawn": ("1", "gas units drawn from the source by the optimal plan for the target"),
+    "gas_vented": ("1", "gas units vented to space by the optimal plan"),
+    "operations": ("1", "fill and vent operations of the optimal plan"),
+    "valve_openings": ("1", "valve openings of the optimal plan"),
+    "thesis_valves": ("1", "valves in the colony, thesis Fig. 4-5 (NaN where not given)"),
+    "thesis_gas": ("1", "gas units, thesis Fig. 4-5 (NaN where not given)"),
+}
+#: Valve-network study: the cost of isolating the damaged cells, per architecture.
+VALVE_ISOLATION = {
+    "isolation_closed_valves": ("1", "valves closed for good to isolate the damaged cells"),
+    "isolation_cut_off_cells": ("1", "intact cells left without a path to the source"),
+    "isolation_lost_targets": ("1", "target cells that can no longer be inflated"),
+    "isolation_rerouting_cost": ("1", "extra gas units the detour around the damaged cells "
+                                      "costs for the still-reachable target"),
+}
+
+VARIABLES.update({
+    # cell inflation study ([analysis] kind = "cell_inflation")
+    "sample_gas_mass": Variable(("sample",), "kg", "gas mass of the cell (sweep sample)"),
+    "sample_cell_radius": Variable(("sample",), "m", "inner radius of the cell"),
+    "sample_edge_length": Variable(("sample",), "m", "rest edge length of the cell, 2 r_o"),
+    "sample_first_frequency": Variable(("sample",), "Hz",
+                                       "first elastic natural frequency of the free cell"),
+    "sample_cell_mass": Variable(("sample",), "kg", "cell mass, wall plus gas"),
+    # fold sweep ([analysis] kind = "fold_sweep")
+    "strain": Variable(("strain",), "1", "differential actuation strain: top cells +strain, "
+                       "bottom cells -strain along x"),
+    "cell_count": Variable(("cell_count",), "1", "cells along the strip"),
+    "cell_size": Variable(("cell_size",), "m", "initial cell size (edge length)"),
+    "fold_angle": Variable(("cell_count", "strain"), "rad", "fold angle of the strip "
+                           "(total turning of its mid-surface), simulated"),
+    "fold_angle_estimate": Variable(("cell_count", "strain"), "rad", "fold angle of the "
+                                    "strip, plane-section estimate N (eps_top - eps_bottom)/2"),
+    "fold_height": Variable(("cell_count", "strain"), "m", "height of a 180 degree fold of "
+                            "the strip's curvature (2 arc length / fold angle), simulated"),
+    "fold_height_estimate": Variable(("cell_count", "strain"), "m", "height of a 180 degree "
+                                     "fold, plane-section estimate 4 L/(eps_top - eps_bottom)"),
+    "cells_for_half_turn": Variable(("cell_count", "strain"), "1", "cells a 180 degree fold "
+                                    "needs at this strain, from the simulated angle per cell"),
+    "fold_height_map": Variable(("strain", "cell_size"), "m", "height of a 180 degree fold "
+                                "against actuation strain and initial cell size (thesis Fig. 3-9)"),
+    # iSEDE actuator combinations ([analysis] kind = "isede_combinations")
+    "actuators": Variable(("combination",), "1", "actuators on (1) or off (0), actuator 1 "
+                          "(nearest the mount) first"),
+    "tip_displacement": Variable(("combination", "xyz"), "m", "displacement of the free end "
+                                 "relative to the mount at the end of the stroke",
+                                 frame="structure"),
+    "tip_displacement_superposed": Variable(("combination", "xyz"), "m", "sum of the "
+                                            "single-actuator tip displacements (the "
+                                            "linear-superposition prediction)", frame="structure"),
+    "thesis_tip_displacement_y": Variable(("combination",), "1", "y-displacement at the "
+                                          "bottom from thesis Table 3 (unit not stated there)"),
+    # valve networks ([analysis] kind = "valve_network")
+    "architecture": Variable(("architecture",), "1", "valve architecture of the colony"),
+    **{name: Variable(("architecture",), units, long_name)
+       for name, (units, long_name) in {**VALVE_COLUMNS, **VALVE_ISOLATION}.items()},
+    "damaged_cell": Variable(("damaged_cell",), "1", "grid ids (i + n j) of the isolated "
+                             "damaged cells"),
+    "target_pattern": Variable(("colony_i", "colony_j"), "1", "target pattern (1 = full) "
+                               "indexed [i, j]"),
+})
+
+
 #: Labels of the component dimensions, written as coordinates.
 COMPONENT_LABELS = {
     "xyz": ("x", "y", "z"),
@@ -133,19 +205,5 @@ def variable(name):
 
         close = difflib.get_close_matches(name, VARIABLES, n=3)
         hint = f"; did you mean {', '.join(close)}?" if close else ""
-        raise KeyError(f"variable {name!r} is not registered{hint} (register scene-specific "
-                       f"variables with missions.variables.register_variable)") from None
+        raise KeyError(f"variable {name!r} is not registered{hint}") from None
 
-
-def register_variable(name, dims, units, long_name, frame=None, standard_name=None):
-    """Add a scene-specific variable (e.g. ``tip_displacement``) to the registry.
-
-    Registering the same definition twice is allowed; a different one under an
-    existing name is a ``ValueError``. Returns the :class:`Variable`.
-    """
-    definition = Variable(tuple(dims), units, long_name, frame, standard_name)
-    existing = VARIABLES.get(name)
-    if existing is not None and existing != definition:
-        raise ValueError(f"variable {name!r} is already registered as {existing}")
-    VARIABLES[name] = definition
-    return definition

@@ -58,105 +58,38 @@ import time as _time
 import numpy as np
 import scipy.sparse as sp
 
-from orbit.bodies import body_named, spherical_body
-from orbit.drag import corotating_air_velocity, face_drag_forces
 from orbit.errors import InvalidInput, OrbitError
 from orbit.frames import rsw_basis
 from orbit.gravity import j2_acceleration, point_mass_acceleration, relative_gravity_loads
-from orbit.propagator import ComPropagator, circular_velocity
-from orbit.shadow import illuminated_fraction
-from orbit.srp import face_srp_forces, solar_pressure
-from orbit.sun import FixedSun, SunEphemeris
-from structure.rotations import exp_so3, quaternion_to_matrix
+from orbit.propagator import ComPropagator
+from orbit.srp import solar_pressure
+from orbit.surface import drag_surface_forces, srp_surface_forces
+from structure.faces import face_geometry
+from structure.rotations import quaternion_to_matrix
 
-from .attitude import best_fit_quaternion, rsw_angles
-from .errors import ScenarioError
-from .scene import build_structure
-from .simulation import StructureSimulation
+from missions.run.attitude import best_fit_quaternion, rsw_angles
+from missions.run.build import build_structure
+from missions.run.orbit_scene import (atmosphere_model, default_coupling_step, initial_attitude,
+                                      initial_com_state, primary_body, sun_model)
+from missions.run.simulation import StructureSimulation
+from missions.scenario.errors import ScenarioError
 
 
 class SurfaceCollision(OrbitError):
     """A node of the structure reached the primary's surface; the run ends there."""
 
 
-# --------------------------------------------------------------------------- set-up
-
-def primary_body(orbit):
-    """The :class:`orbit.bodies.Body` of ``[orbit] primary`` (a built-in name or a table)."""
-    p = orbit["primary"]
-    if isinstance(p, str):
-        return body_named(p)
-    return spherical_body(p["name"], p["mass"], p["radius"])
-
-
-def initial_com_state(orbit, body):
-    """COM position (m) and velocity (m/s) at the epoch, orbit frame.
-
-    ``position``/``velocity`` as given, or a circular orbit of radius
-    ``circular_radius`` (or ``body.radius + circular_altitude``) starting on +x
-    with speed √(μ/r) in the plane of ``inclination`` about x.
-    """
-    if orbit["position"] is not None:
-        return np.array(orbit["position"], float), np.array(orbit["velocity"], float)
-    radius = orbit["circular_radius"] or body.radius + orbit["circular_altitude"]
-    inc = orbit["inclination"]
-    speed = circular_velocity(body.gm, radius)
-    return (np.array([radius, 0.0, 0.0]),
-            speed * np.array([0.0, np.cos(inc), np.sin(inc)]))
-
-
-def initial_attitude(orbit, r0, v0):
-    """Initial rotation ``Q0`` (lattice body axes → orbit frame) and angular velocity (rad/s).
-
-    ``attitude = "inertial"``: ``Q0 = I`` at rest; ``"rsw"``: the lattice axes
-    along R, S, W (``Q0 = [R̂ Ŝ Ŵ]``) turning with the orbit rate
-    ``ω = r × v/|r|²``.  ``attitude_offset`` (a rotation vector in the lattice
-    axes) is applied after the alignment: ``Q0 ← Q0·exp(offset)``.
-    """
-    if orbit["attitude"] == "rsw":
-        Q0 = rsw_basis(r0, v0).T
-        omega = np.cross(r0, v0) / float(r0 @ r0)
-    else:
-        Q0, omega = np.eye(3), np.zeros(3)
-    if orbit["attitude_offset"] is not None:
-        Q0 = Q0 @ exp_so3(np.array(orbit["attitude_offset"], float))
-    return Q0, omega
-
-
-def default_coupling_step(scene) -> float:
-    """``solver.coupling_step``, else the output interval, else ``solver.max_step`` (s)."""
-    for value in (scene.solver["coupling_step"], scene.output["interval"],
-                  scene.solver["max_step"]):
-        if value is not None:
-            return float(value)
-    raise ScenarioError(scene.path, "solver.coupling_step", "missing required field for an "
-                        "[orbit] scene without an output interval or max_step")
-
-
-def face_geometry(x, face_nodes):
-    """Centres (f, 3) m, outward unit normals (f, 3) and areas (f,) m² of quadrilateral faces.
-
-    The vector area of a quad with corners p0…p3 in cyclic order is
-    ``½ (p2 − p0) × (p3 − p1)`` (exact for a planar quad; for a warped one, the
-    area of its mean plane); the lattice orders ``face_nodes`` counter-clockwise
-    seen from outside, so the normal points outward.
-    """
-    q = x[face_nodes]
-    vector_area = 0.5 * np.cross(q[:, 2] - q[:, 0], q[:, 3] - q[:, 1])
-    area = np.linalg.norm(vector_area, axis=1)
-    return q.mean(axis=1), vector_area / area[:, None], area
-
-
 # --------------------------------------------------------------------------- environment
 
 class OrbitCoupling:
-    """The orbit layer as an :class:`missions.simulation.Environment` of the structure.
+    """The orbit layer as an :class:`missions.run.simulation.Environment` of the structure.
 
     Parameters
     ----------
-    scene : missions.scenario.Scene
-    structure : missions.scene.Structure
-        Its model gets one load callable appended (if any relative load is on).
+    scene : missions.scenario.loading.Scene
+    structure : missions.run.build.Structure
+        The structure it acts on: :meth:`load` is the relative load to add to its
+        model when :attr:`has_loads` (the simulation does so).
     r0, v0 : (3,) arrays
         Initial COM state (m, m/s), orbit frame.
     state0 : structure.model.State
@@ -165,9 +98,6 @@ class OrbitCoupling:
 
     def __init__(self, scene, structure, r0, v0, state0):
         effects = scene.effects
-        if effects["gravity"] not in ("point", "j2"):
-            raise ScenarioError(scene.path, "effects.gravity", "an [orbit] scene needs gravity "
-                                f"= 'point' or 'j2'; found {effects['gravity']!r}")
         self.body = primary_body(scene.orbit)
         self.j2 = effects["gravity"] == "j2"
         self.gradient = effects["gravity_gradient"]
@@ -182,8 +112,8 @@ class OrbitCoupling:
         self.duration = scene.duration
         self.orbit = ComPropagator(self.body, r0, v0, j2=self.j2)
         self.reference = ComPropagator(self.body, r0, v0, j2=self.j2)
-        self.sun = _sun(scene) if self.srp is not None else None
-        self.atmosphere = _atmosphere(scene) if self.drag is not None else None
+        self.sun = sun_model(scene) if self.srp is not None else None
+        self.atmosphere = atmosphere_model(scene) if self.drag is not None else None
         n, f = len(self.p_body), len(self.face_nodes)
         #: (n, f) matrix giving each face's force to its 4 nodes in equal shares
         self._to_nodes = sp.csr_matrix((np.full(4 * f, 0.25), (self.face_nodes.ravel(),
@@ -191,8 +121,8 @@ class OrbitCoupling:
         self.evaluations = {"gravity_gradient": 0, "srp": 0, "drag": 0}
         self.time_s = {"propagation": 0.0, "loads": 0.0, "exchange": 0.0}
         self._masses_at = (None, None)
-        if self.gradient or self.srp is not None or self.drag is not None:
-            self.model.loads.append(self.load)
+        #: whether the coupling puts relative loads on the nodes (gravity gradient, SRP, drag)
+        self.has_loads = bool(self.gradient or self.srp is not None or self.drag is not None)
         self.begin_segment(0.0, state0)
 
     # -- the Environment protocol ------------------------------------------------------
@@ -309,24 +239,16 @@ class OrbitCoupling:
         if self.srp is not None:
             self.evaluations["srp"] += 1
             r_sun = self.r_sun if r_sun is None else r_sun
-            points = R + centre
-            to_sun = r_sun - points
-            s_hat = to_sun / np.linalg.norm(to_sun, axis=1)[:, None]
-            nu = np.ones(len(points))
-            if self.shadow != "none":
-                outside = np.linalg.norm(points, axis=1) >= self.body.radius
-                nu[~outside] = 0.0
-                nu[outside] = illuminated_fraction(points[outside], r_sun, self.body.radius,
-                                                   model=self.shadow)
             pressure = self.srp["pressure"] or solar_pressure(np.linalg.norm(r_sun - R))
-            out["srp"] = face_srp_forces(normal, area, s_hat, nu, pressure,
-                                         self.srp["specular"], self.srp["diffuse"])
-            out["illumination"] = nu
+            out["srp"], out["illumination"] = srp_surface_forces(
+                R, centre, normal, area, r_sun, pressure, self.srp["specular"],
+                self.srp["diffuse"], body_radius=self.body.radius, shadow=self.shadow)
         if self.drag is not None:
             self.evaluations["drag"] += 1
-            v_face = v[self.face_nodes].mean(axis=1)
-            v_rel = V + v_face - corotating_air_velocity(R + centre, self.body.rotation_rate)
-            out["drag"] = face_drag_forces(normal, area, v_rel, rho, self.drag["cd"])
+            out["drag"] = drag_surface_forces(R, V, centre, normal, area,
+                                              v[self.face_nodes].mean(axis=1), rho,
+                                              self.drag["cd"],
+                                              rotation_rate=self.body.rotation_rate)
         return out
 
     def load(self, t, x, v):
@@ -375,27 +297,6 @@ def _rsw(r, v):
         return np.full((3, 3), np.nan)
 
 
-def _sun(scene):
-    """The Sun of ``[orbit] sun``: DE421 from the scene epoch, or a fixed direction."""
-    sun = scene.orbit["sun"]
-    if sun == "ephemeris":
-        return SunEphemeris(scene.epoch)
-    return FixedSun(sun["direction"], sun["distance"])
-
-
-def _atmosphere(scene):
-    """The density model of ``[effects.drag]`` (imported only for scenes with drag)."""
-    drag = scene.effects["drag"]
-    if drag["model"] == "exponential":
-        from orbit.atmosphere import ExponentialAtmosphere
-
-        return ExponentialAtmosphere()
-    from orbit.atmosphere import MsisAtmosphere
-
-    version = drag["model"].removeprefix("msis")
-    return MsisAtmosphere.from_preset(drag["activity"], version=version, epoch=scene.epoch)
-
-
 # --------------------------------------------------------------------------- simulation
 
 class OrbitSimulation(StructureSimulation):
@@ -421,9 +322,9 @@ class OrbitSimulation(StructureSimulation):
         state.v[:, :3] = np.cross(omega, state.x)
         state.v[:, 3:] = omega
         self.coupling = OrbitCoupling(scene, structure, r0, v0, state)
-        super().__init__(scene, structure, environment=self.coupling)
-        self.integrator.state = state
-        self.integrator.restart()
+        if self.coupling.has_loads:
+            model.loads.append(self.coupling.load)      # the relative loads act on the nodes
+        super().__init__(scene, structure, environment=self.coupling, initial_state=state)
 
     def solver_settings(self) -> dict:
         return {**super().solver_settings(), "coupling_step_s": self.coupling.coupling_step,
@@ -438,5 +339,5 @@ class OrbitSimulation(StructureSimulation):
 
 
 def orbit_simulation(scene) -> OrbitSimulation:
-    """The simulation of a scene with ``[orbit]`` (called by :mod:`missions.runner`)."""
+    """The simulation of a scene with ``[orbit]`` (called by :mod:`missions.api`)."""
     return OrbitSimulation(scene)

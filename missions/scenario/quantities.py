@@ -8,7 +8,7 @@ returned as a plain ``float`` in the SI unit of its physical kind.
 
 import math
 
-from missions.errors import ScenarioError
+from missions.scenario.errors import ScenarioError
 
 #: Physical kinds a scenario field can ask for: name -> (SI unit, description,
 #: example written with units). The SI unit string is astropy syntax.

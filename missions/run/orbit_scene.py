@@ -1,0 +1,88 @@
+"""The ``[orbit]`` section of a scene turned into orbit-layer objects: the primary,
+the initial centre-of-mass state and attitude, the coupling step, the Sun and
+the atmosphere (built only for the effects the scene lists)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from orbit.bodies import body_named, spherical_body
+from orbit.frames import rsw_basis
+from orbit.propagator import circular_velocity
+from orbit.sun import FixedSun, SunEphemeris
+from structure.rotations import exp_so3
+
+from missions.scenario.errors import ScenarioError
+
+
+def primary_body(orbit):
+    """The :class:`orbit.bodies.Body` of ``[orbit] primary`` (a built-in name or a table)."""
+    p = orbit["primary"]
+    if isinstance(p, str):
+        return body_named(p)
+    return spherical_body(p["name"], p["mass"], p["radius"])
+
+
+def initial_com_state(orbit, body):
+    """COM position (m) and velocity (m/s) at the epoch, orbit frame.
+
+    ``position``/``velocity`` as given, or a circular orbit of radius
+    ``circular_radius`` (or ``body.radius + circular_altitude``) starting on +x
+    with speed √(μ/r) in the plane of ``inclination`` about x.
+    """
+    if orbit["position"] is not None:
+        return np.array(orbit["position"], float), np.array(orbit["velocity"], float)
+    radius = orbit["circular_radius"] or body.radius + orbit["circular_altitude"]
+    inc = orbit["inclination"]
+    speed = circular_velocity(body.gm, radius)
+    return (np.array([radius, 0.0, 0.0]),
+            speed * np.array([0.0, np.cos(inc), np.sin(inc)]))
+
+
+def initial_attitude(orbit, r0, v0):
+    """Initial rotation ``Q0`` (lattice body axes → orbit frame) and angular velocity (rad/s).
+
+    ``attitude = "inertial"``: ``Q0 = I`` at rest; ``"rsw"``: the lattice axes
+    along R, S, W (``Q0 = [R̂ Ŝ Ŵ]``) turning with the orbit rate
+    ``ω = r × v/|r|²``.  ``attitude_offset`` (a rotation vector in the lattice
+    axes) is applied after the alignment: ``Q0 ← Q0·exp(offset)``.
+    """
+    if orbit["attitude"] == "rsw":
+        Q0 = rsw_basis(r0, v0).T
+        omega = np.cross(r0, v0) / float(r0 @ r0)
+    else:
+        Q0, omega = np.eye(3), np.zeros(3)
+    if orbit["attitude_offset"] is not None:
+        Q0 = Q0 @ exp_so3(np.array(orbit["attitude_offset"], float))
+    return Q0, omega
+
+
+def default_coupling_step(scene) -> float:
+    """``solver.coupling_step``, else the output interval, else ``solver.max_step`` (s)."""
+    for value in (scene.solver["coupling_step"], scene.output["interval"],
+                  scene.solver["max_step"]):
+        if value is not None:
+            return float(value)
+    raise ScenarioError(scene.path, "solver.coupling_step", "missing required field for an "
+                        "[orbit] scene without an output interval or max_step")
+
+
+def sun_model(scene):
+    """The Sun of ``[orbit] sun``: DE421 from the scene epoch, or a fixed direction."""
+    sun = scene.orbit["sun"]
+    if sun == "ephemeris":
+        return SunEphemeris(scene.epoch)
+    return FixedSun(sun["direction"], sun["distance"])
+
+
+def atmosphere_model(scene):
+    """The density model of ``[effects.drag]`` (imported only for scenes with drag)."""
+    drag = scene.effects["drag"]
+    if drag["model"] == "exponential":
+        from orbit.atmosphere import ExponentialAtmosphere
+
+        return ExponentialAtmosphere()
+    from orbit.atmosphere import MsisAtmosphere
+
+    version = drag["model"].removeprefix("msis")
+    return MsisAtmosphere.from_preset(drag["activity"], version=version, epoch=scene.epoch)
