@@ -1,4 +1,4 @@
-"""The ``missions`` command line (SPEC §13).
+"""The ``missions`` command line (README.md).
 
 ``missions list | show NAME | check FILE | doctor | run NAME|FILE [-o PATH]
 [--set KEY=VALUE]... [--quiet] | report RUN.nc... | sweep NAME --over KEY=V1|V2 |

@@ -1,7 +1,7 @@
 """Aerodynamic drag on flat faces in free-molecular flow (flat-plate model).
 
 Per exterior face of area A and outward normal n̂ moving with velocity v
-relative to the local air (SPEC §9):
+relative to the local air (docs/orbit_coupling.md):
 
     F = −½·ρ·C_D·A·max(0, n̂·v̂)·|v|·v,
 

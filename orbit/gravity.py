@@ -76,7 +76,7 @@ def relative_gravity_loads(gm, R, x, m, j2=0.0, radius=0.0):
 
     Node i (mass share m_i, offset x_i from the COM position R) feels
     F_i = m_i·(g(R + x_i) − ḡ), with ḡ = Σ m_j·g(R + x_j)/M the mass-weighted
-    mean gravity over the structure (SPEC §9). Every g(R + x_i) − g(R) comes from
+    mean gravity over the structure (docs/orbit_coupling.md). Every g(R + x_i) − g(R) comes from
     :func:`gravity_gradient`, and ḡ − g(R) = Σ m_j·(g(R + x_j) − g(R))/M, so the
     forces sum to zero to round-off.
 

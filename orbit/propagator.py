@@ -5,7 +5,7 @@ The REBOUND simulation holds two particles: the primary (mass of the
 mass as a test particle (``N_active = 1``, so the primary never feels it). The
 gravitational constant is set to astropy's G (m³ kg⁻¹ s⁻²), so positions are in
 m, velocities in m/s and times in s, the orbit frame being the primary-centred
-inertial frame (SPEC §2). Non-gravitational accelerations (SRP, drag, applied
+inertial frame (docs/modelling.md#units-and-frames). Non-gravitational accelerations (SRP, drag, applied
 loads, the extended-body correction ḡ − g(R)) and J2 act on the test particle
 through REBOUND's ``additional_forces``.
 """

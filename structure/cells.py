@@ -1,11 +1,11 @@
 """Cell material, cell design and cell properties from the gas state.
 
 Each cell is a hyperelastic sphere modelled as a cube of 12 beam elements
-(thesis §3.3.2, SPEC §4).  Its gas mass sets, through the ideal gas law at the
+(thesis §3.3.2, docs/modelling.md#cell-properties-from-the-gas-state).  Its gas mass sets, through the ideal gas law at the
 set pressure, the gas volume and hence every beam property of its 12 elements.
 All functions are vectorised over cells; everything is SI (m, kg, s, Pa, K).
 
-Cell kinds (SPEC §3, thesis §3.2.3) are integer codes, one per cell:
+Cell kinds (docs/modelling.md#lattice-numbering, thesis §3.2.3) are integer codes, one per cell:
 :data:`FLEXIBLE`, :data:`RIGID`, :data:`BROKEN`, :data:`ACTUATOR`.
 """
 
@@ -26,7 +26,7 @@ RIGID = 1
 BROKEN = 2
 """Kind code of a cell that holds no gas: it stays a stowed (solid) cell."""
 ACTUATOR = 3
-"""Kind code of a flexible cell that also carries a uniaxial actuator (SPEC §7)."""
+"""Kind code of a flexible cell that also carries a uniaxial actuator (docs/modelling.md#gas-and-actuation)."""
 KIND_CODES = {"flexible": FLEXIBLE, "rigid": RIGID, "broken": BROKEN, "actuator": ACTUATOR}
 #: The cell kinds, in code order (``KINDS[code]`` is the name).
 KINDS = tuple(KIND_CODES)
@@ -109,7 +109,7 @@ class CellMaterial:
 
 @dataclass(frozen=True)
 class CellDesign:
-    """Design of one cell type (thesis §3.3.2, SPEC §4).
+    """Design of one cell type (thesis §3.3.2, docs/modelling.md#cell-properties-from-the-gas-state).
 
     Attributes
     ----------
@@ -240,7 +240,7 @@ def kind_codes(kinds, n_cells):
 
 def cell_properties(m_gas, design, temperature=None, kind=None, rigid_factor=DEFAULT_RIGID_FACTOR,
                     rigid_gas_mass=None):
-    """Beam properties of every cell from its gas mass (thesis §3.3.2, SPEC §4).
+    """Beam properties of every cell from its gas mass (thesis §3.3.2, docs/modelling.md#cell-properties-from-the-gas-state).
 
     Parameters
     ----------
@@ -359,7 +359,7 @@ def mylar_balloon(a):
     ``τ = 2√2 r (E − K/2)``  (τ/r ≈ 1.19814, τ the thickness on the axis).
 
     These are the thesis's Eq. 3-2/3-3 relations (its printed 1.3110 is a/r, and
-    its worked 14.5 cm numbers do not follow from them; SPEC §4).
+    its worked 14.5 cm numbers do not follow from them; docs/modelling.md#cell-properties-from-the-gas-state).
 
     Returns
     -------

@@ -3,7 +3,7 @@
 :class:`CellArray` turns the per-cell state at time ``t`` — gas mass from the
 schedule (plus any control transfers), uniaxial actuator strains and
 temperature changes — into per-element beam sections for
-:class:`structure.model.StructuralModel` (SPEC §4, §5, §7).  Rest lengths carry
+:class:`structure.model.StructuralModel` (docs/modelling.md#cell-properties-from-the-gas-state, docs/modelling.md#beam-element-and-corotational-formulation, docs/modelling.md#gas-and-actuation).  Rest lengths carry
 every in-structure shape change:
 
     L0_e = 2 r_o(m_gas) · (1 + eps_act(t)) · (1 + C_TE ΔT(t))
@@ -96,8 +96,7 @@ class CellArray:
         self.rigid_factor = rigid_factor
         self.stop_on_rupture = stop_on_rupture
         n = lattice.n_cells
-        #: Gas moved by shape control, added to the schedule (kg per cell; sums to zero).
-        self.control_gas = np.zeros(n)
+        self._control_gas = np.zeros(n)
         self.ruptures: list[tuple[float, list[int]]] = []
         self._cache_t = None
         self._cache = None
@@ -121,7 +120,7 @@ class CellArray:
         """Properties of every cell at ``t`` (cached for repeated calls at one time)."""
         if self._cache_t == t:
             return self._cache[0]
-        props = cell_properties(np.asarray(self.gas_mass(t)) + self.control_gas, self.design,
+        props = cell_properties(np.asarray(self.gas_mass(t)) + self._control_gas, self.design,
                                 kind=self.lattice.cell_kind, rigid_factor=self.rigid_factor)
         bad = ruptured_cells(props, self.design.rupture_radius)
         if bad.size:
@@ -138,8 +137,27 @@ class CellArray:
         self.cell_state(t)
         return self._cache[1]
 
-    def invalidate(self):
-        """Forget the cached state (call after changing :attr:`control_gas`)."""
+    @property
+    def control_gas(self) -> np.ndarray:
+        """Gas moved by shape control, added to the schedule (kg per cell; a read-only copy)."""
+        out = self._control_gas.copy()
+        out.flags.writeable = False
+        return out
+
+    def set_actuator_amount(self, index: int, amount) -> None:
+        """Set the final strain of actuator ``index`` (one value per selected cell, or
+        a scalar); the cached cell state is rebuilt at the next call."""
+        self.actuators[index].amount[:] = amount
+        self._cache_t = None
+
+    def set_control_gas(self, masses) -> None:
+        """Set the gas moved by shape control (kg per cell, added to the schedule);
+        the cached cell state is rebuilt at the next call."""
+        masses = np.asarray(masses, dtype=float)
+        if masses.shape != self._control_gas.shape:
+            raise InvalidInput(f"control gas needs one mass per cell {self._control_gas.shape}, "
+                               f"got {masses.shape}")
+        self._control_gas = masses.copy()
         self._cache_t = None
 
     def _sections(self, t, props: CellProperties) -> SectionProperties:

@@ -1,6 +1,6 @@
 """Shape control of the top cell layer: discrete PID, target surfaces, error maps.
 
-Pure numpy kernel (SPEC §8, thesis §3.4 and §4.2.2).  It knows nothing about the
+Pure numpy kernel (docs/control.md, thesis §3.4 and §4.2.2).  It knows nothing about the
 lattice: callers pass the top-face centres of the controlled cells as an array.
 
 PID in velocity form
@@ -30,7 +30,7 @@ term adds ``Kp·τ/Ti`` times the error; with τ = 1 s that is twice the
 proportional gain), and ``Kd = 0.1`` means ``Td = 0.1 s``.  The thesis never
 states τ; the scene supplies it (its control period).  ``Kp`` carries the units
 of actuation per metre of error: kg m⁻¹ when the control action is the gas mass
-moved between a top cell and the cell below it (SPEC §8), N m⁻¹ in the thesis's
+moved between a top cell and the cell below it (docs/control.md), N m⁻¹ in the thesis's
 force formulation.
 
 Start-up.  The thesis makes "the first three error values identical": at the
@@ -70,7 +70,7 @@ class VelocityPID:
 
     ``u_{i+1} = u_i + Kp(1 + τ/Ki + Kd/τ) e_i − Kp(1 + 2Kd/τ) e_{i−1} + Kp(Kd/τ) e_{i−2}``
 
-    (SPEC §8; thesis Eq. 3-46 with the ``Kp`` it omits on the last term restored —
+    (docs/control.md; thesis Eq. 3-46 with the ``Kp`` it omits on the last term restored —
     see the module docstring).  Parameters:
 
     - ``kp``: proportional gain [actuation per metre of error, e.g. kg m⁻¹];

@@ -1,4 +1,4 @@
-"""Gas-mass schedules of the cells (thesis §3.3.3, SPEC §7).
+"""Gas-mass schedules of the cells (thesis §3.3.3, docs/modelling.md#gas-and-actuation).
 
 Every cell's gas mass ``m_c(t)`` (kg) is a state driven by composable schedule
 components:

@@ -1,4 +1,4 @@
-"""Implicit generalised-α time integration with Newton iterations (SPEC §6).
+"""Implicit generalised-α time integration with Newton iterations (docs/modelling.md#equations-of-motion-and-solvers).
 
 Chung & Hulbert (1993) parameters from the spectral radius at infinity
 ``rho_inf``::

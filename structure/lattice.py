@@ -1,4 +1,4 @@
-"""The cell lattice: an ``nx × ny × nz`` array of cube cells on a frame (SPEC §3).
+"""The cell lattice: an ``nx × ny × nz`` array of cube cells on a frame (docs/modelling.md#lattice-numbering).
 
 Numbering (zero-based, thesis Fig. 3-16): cell ``(i, j, k)`` has id
 ``c = i + nx (j + ny k)``; node ``(a, b, d)`` has id ``n = a + (nx+1)(b + (ny+1) d)``.
@@ -17,7 +17,7 @@ from .cells import KINDS  # the cell kinds (thesis §3.2.3), declared with their
 from .errors import InvalidInput
 from .frame import Frame
 
-#: Cell corner offsets in local order (SPEC §3).
+#: Cell corner offsets in local order (docs/modelling.md#lattice-numbering).
 CORNERS = np.array([(0, 0, 0), (1, 0, 0), (0, 1, 0), (1, 1, 0),
                     (0, 0, 1), (1, 0, 1), (0, 1, 1), (1, 1, 1)])
 

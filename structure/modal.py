@@ -1,4 +1,4 @@
-"""Modal analysis: ``K φ = ω² M φ`` about a configuration (SPEC §6).
+"""Modal analysis: ``K φ = ω² M φ`` about a configuration (docs/modelling.md#equations-of-motion-and-solvers).
 
 Sparse shift-invert Lanczos (``scipy.sparse.linalg.eigsh``) with a small
 negative shift, so the singular stiffness of a free structure is fine.  Modes

@@ -1,7 +1,7 @@
 """The structural model: a frame, its time-dependent sections, mass, damping,
 supports and loads, evaluated as residual and tangent for the solvers.
 
-Equation of motion (SPEC §6, thesis Eq. 3-4 in nonlinear form)::
+Equation of motion (docs/modelling.md#equations-of-motion-and-solvers, thesis Eq. 3-4 in nonlinear form)::
 
     M a + alpha M v + f_int(x, R; L0) + beta Bᵀ K_l B v = f_ext(t, x, v)
 

@@ -1,6 +1,6 @@
 """Concentrator optics of the top cell faces: normals, reflection, focal spot.
 
-Pure numpy kernel (SPEC §8).  Two different spreads are computed and named so
+Pure numpy kernel (docs/control.md).  Two different spreads are computed and named so
 that they are never confused:
 
 - the **normal spread** — where the lines along the face normals cross planes

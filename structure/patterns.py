@@ -1,4 +1,4 @@
-"""Cell weight patterns over an ``nx × ny × nz`` lattice (SPEC §7; thesis §4.2.2).
+"""Cell weight patterns over an ``nx × ny × nz`` lattice (docs/modelling.md#gas-and-actuation; thesis §4.2.2).
 
 Cell ``(i, j, k)`` has id ``c = i + nx·(j + ny·k)``; ``k = nz − 1`` is the top
 layer.  A pattern gives one weight per cell, by cell id: a factor on a

@@ -1,5 +1,5 @@
 """Reference integrators: :func:`scipy.integrate.solve_ivp` on the first-order
-equations of motion (SPEC §6), for comparison and for reference solutions at
+equations of motion (docs/modelling.md#equations-of-motion-and-solvers), for comparison and for reference solutions at
 tight tolerance.
 
 The state vector of ``n`` nodes is ::

@@ -1,5 +1,5 @@
 """Static equilibrium ``f_int(x, R; L0) = f_ext`` by Newton with line search and
-load stepping (SPEC §6).
+load stepping (docs/modelling.md#equations-of-motion-and-solvers).
 
 A free-flying structure is singular (6 rigid-body modes); rigid motion is
 removed by constraints, never by an artificial spring:

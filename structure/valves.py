@@ -37,7 +37,7 @@ Planners (all exact, the proofs are in the doc):
   over the 2^m full/empty states (vectorised; m ≤ 24 cells, about 15 s
   and ~0.8 GB at m = 24).
 
-Grid ids: cell (i, j) of an nx × ny colony has id ``g = i + nx·j`` (SPEC §3);
+Grid ids: cell (i, j) of an nx × ny colony has id ``g = i + nx·j`` (docs/modelling.md#lattice-numbering);
 patterns are boolean arrays indexed ``[i, j]``.
 """
 

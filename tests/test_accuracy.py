@@ -1,4 +1,4 @@
-"""The accuracy-versus-cost study (missions/accuracy.py, SPEC §10) on a tiny scene."""
+"""The accuracy-versus-cost study (missions/accuracy.py, docs/accuracy.md) on a tiny scene."""
 
 import csv
 

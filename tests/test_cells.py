@@ -1,4 +1,4 @@
-"""Cell properties from the gas state (SPEC §4; thesis §3.3.2, Eq. 3-1, 3-24…3-39)."""
+"""Cell properties from the gas state (docs/modelling.md#cell-properties-from-the-gas-state; thesis §3.3.2, Eq. 3-1, 3-24…3-39)."""
 
 import math
 
@@ -46,7 +46,7 @@ def test_mylar_balloon_ratios():
 
 
 def test_stowed_cell_is_a_solid_ball_and_properties_are_continuous():
-    # SPEC §4: at m_gas = 0 the cell is a solid ball of the wall volume: t = r_o, I = pi/64 r_o^4
+    # docs/modelling.md#cell-properties-from-the-gas-state: at m_gas = 0 the cell is a solid ball of the wall volume: t = r_o, I = pi/64 r_o^4
     r_o = (3 * V_S / (4 * math.pi)) ** (1 / 3)
     p = cell_properties(np.array([0.0, 1e-30, 1e-24, 1e-18]), DESIGN)
     for name, value in vars(p).items():
@@ -65,7 +65,7 @@ def test_stowed_cell_is_a_solid_ball_and_properties_are_continuous():
 
 
 def test_wall_volume_is_conserved_for_any_gas_mass():
-    # SPEC §4 / Eq. 3-26: 4/3 pi (r_o^3 - r^3) = V_s, from the stowed state to a 1 m cell
+    # docs/modelling.md#cell-properties-from-the-gas-state / Eq. 3-26: 4/3 pi (r_o^3 - r^3) = V_s, from the stowed state to a 1 m cell
     m_max = float(DESIGN.gas_mass_for_radius(1.0))
     m = np.concatenate([[0.0], np.logspace(-20, math.log10(m_max), 200)])
     p = cell_properties(m, DESIGN)

@@ -1,4 +1,4 @@
-"""Shape-control kernel: velocity-form PID, targets, control error (SPEC §8, thesis §3.4)."""
+"""Shape-control kernel: velocity-form PID, targets, control error (docs/control.md, thesis §3.4)."""
 
 import numpy as np
 import pytest

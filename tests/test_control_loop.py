@@ -1,4 +1,4 @@
-"""The shape-control loop on the real structure (SPEC §8; thesis §3.4, §4.2.2)."""
+"""The shape-control loop on the real structure (docs/control.md; thesis §3.4, §4.2.2)."""
 
 import numpy as np
 import pytest

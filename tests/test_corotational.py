@@ -1,4 +1,4 @@
-"""Objectivity and tangent of the corotational formulation on an inflated, actuated lattice (SPEC §5).
+"""Objectivity and tangent of the corotational formulation on an inflated, actuated lattice (docs/modelling.md#beam-element-and-corotational-formulation).
 
 Objectivity (a rigid motion produces no internal force, and rotates the internal
 forces of a stressed state with it) is the defining property of the

@@ -1,6 +1,6 @@
-"""The structure–orbit coupling loop (missions/coupling.py, SPEC §9).
+"""The structure–orbit coupling loop (missions/coupling.py, docs/orbit_coupling.md).
 
-References: relative loads sum to zero by construction (SPEC §9), so the
+References: relative loads sum to zero by construction (docs/orbit_coupling.md), so the
 round-off bound is n·ε·max|f|; the mass-weighted COM of the nodes stays at the
 structure frame's origin when the loads sum to zero and the initial momentum is
 zero (Newton's second law); Horn (1987) recovers an exact rotation to round-off;

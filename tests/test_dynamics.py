@@ -1,4 +1,4 @@
-"""Generalised-α time integration (SPEC §6) and the hard cases of SPEC §10.
+"""Generalised-α time integration (docs/modelling.md#equations-of-motion-and-solvers) and the hard cases of docs/accuracy.md.
 
 References: the linear oscillator's exact solution ``u0 cos(ωt)``; the order and
 the high-frequency spectral radius of generalised-α (Chung & Hulbert 1993,
@@ -187,7 +187,7 @@ def test_undamped_spinning_cell_energy_stays_bounded(spin_run):
     assert abs(relative[-1000:].mean() - relative[:1000].mean()) < 2e-4
 
 
-# -- hard cases (SPEC §10) ---------------------------------------------------------------------------
+# -- hard cases (docs/accuracy.md) ---------------------------------------------------------------------------
 
 def run_to(model, t_end, state=None, breakpoints=(), tolerance=1e-5):
     """Adaptive generalised-α (rho_inf = 0.8) from rest to ``t_end``; returns the integrator."""
@@ -247,7 +247,7 @@ def test_very_stiff_and_very_soft_material_reach_the_static_shape(factor):
 
 
 def test_fast_actuation_in_a_tenth_of_a_second_stays_stable():
-    """Full actuation in 0.1 s (the block's first period is 2.3 s), SPEC default damping.  After
+    """Full actuation in 0.1 s (the block's first period is 2.3 s), the default damping (docs/modelling.md).  After
     the actuation the structure is autonomous and damped: its energy must not grow, and what
     it loses is what the damping dissipated (plus the integrator's own high-frequency damping)."""
     lattice, cells, model = folding_block(MATERIAL, 0.1, damping_beta=0.05)

@@ -2,7 +2,7 @@
 
 A rupture, a step that cannot converge and an over-drawn gas tank each make
 ``missions run`` exit 1 with one line, and the dataset holds every sample up
-to the failure with ``complete = "false: <reason>"`` (SPEC §11, §13).
+to the failure with ``complete = "false: <reason>"`` (docs/datasets.md, README.md).
 """
 
 import subprocess

@@ -1,4 +1,4 @@
-"""A 16x1x2 strip folds under differential uniaxial actuation (thesis §3.2.4, SPEC §7).
+"""A 16x1x2 strip folds under differential uniaxial actuation (thesis §3.2.4, docs/modelling.md#gas-and-actuation).
 
 The thesis: "with a given actuation capability of 20 % of its original length, a
 full 180 degree fold will require 16 cells".

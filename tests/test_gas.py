@@ -1,4 +1,4 @@
-"""Gas schedules (SPEC §7; thesis §3.3.3 and Fig. 3-10a)."""
+"""Gas schedules (docs/modelling.md#gas-and-actuation; thesis §3.3.3 and Fig. 3-10a)."""
 
 import math
 

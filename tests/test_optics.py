@@ -1,4 +1,4 @@
-"""Concentrator optics: faceted paraboloid and sphere (SPEC §8; thesis Fig. 3-38, 4-15, 4-20)."""
+"""Concentrator optics: faceted paraboloid and sphere (docs/control.md; thesis Fig. 3-38, 4-15, 4-20)."""
 
 import numpy as np
 import pytest

@@ -111,7 +111,7 @@ def test_bad_msis_choices_name_value_and_choices():
 
 
 def test_exponential_scene_does_not_import_pymsis():
-    # SPEC §1: a scene without an MSIS atmosphere never imports pymsis
+    # docs/architecture.md: a scene without an MSIS atmosphere never imports pymsis
     code = ("import sys, orbit.atmosphere, orbit.drag, orbit.srp, orbit.propagator;"
             "orbit.atmosphere.ExponentialAtmosphere().density_at(0.0, [6778e3, 0, 0]);"
             "print('pymsis' in sys.modules)")

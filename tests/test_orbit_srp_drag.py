@@ -33,13 +33,13 @@ def test_srp_single_face_closed_form(deg):
         fx = -P * nu * A * c * (1 - rs) * math.sin(th)
         fz = -P * nu * A * c * ((1 - rs) * c + 2 * (rs * c + rd / 3))
         np.testing.assert_allclose(F, [fx, 0.0, fz], rtol=1e-14, atol=1e-22)
-        assert F @ s < 0.0  # pushes away from the Sun (SPEC §9)
+        assert F @ s < 0.0  # pushes away from the Sun (docs/orbit_coupling.md)
     else:
         np.testing.assert_array_equal(F, 0.0)  # face turned away from the Sun
 
 
 def test_srp_apophis_dish_value():
-    # SPEC §9 / thesis asteroid case: P = 100 µN/m², ρs = 1, 9 m² at normal incidence → 1.8 mN
+    # docs/orbit_coupling.md / thesis asteroid case: P = 100 µN/m², ρs = 1, 9 m² at normal incidence → 1.8 mN
     F = face_srp_forces(np.array([[0.0, 0.0, -1.0]]), np.array([9.0]), np.array([0.0, 0.0, -1.0]),
                         np.array([1.0]), 100e-6, 1.0, 0.0)[0]
     np.testing.assert_allclose(F, [0.0, 0.0, 1.8e-3], rtol=1e-14)

@@ -1,4 +1,4 @@
-"""solve_ivp reference integrators (structure/reference.py, SPEC §6) against analytic
+"""solve_ivp reference integrators (structure/reference.py, docs/modelling.md#equations-of-motion-and-solvers) against analytic
 solutions, against generalised-α, and implicit against explicit."""
 
 import numpy as np

@@ -1,5 +1,5 @@
 """Smoke runs of the built-in structural scenes through ``missions run``, checked
-against closed-form expectations (thesis §3.3.2–3.3.3, SPEC §4, §11)."""
+against closed-form expectations (thesis §3.3.2–3.3.3, docs/modelling.md#cell-properties-from-the-gas-state, docs/datasets.md)."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""Run datasets (SPEC §11): a :class:`Recorder` collects samples, and writes one
+"""Run datasets (docs/datasets.md): a :class:`Recorder` collects samples, and writes one
 CF-1.11 / ACDD-1.3 netCDF4 file per run through xarray.
 
 Usage::

@@ -1,4 +1,4 @@
-"""Concentrator optics of a dish's top surface (SPEC §8): focal spot against
+"""Concentrator optics of a dish's top surface (docs/control.md): focal spot against
 distance and best focus, for a node configuration or a run's dataset.
 
 Two spreads, never mixed (see :mod:`structure.optics`):

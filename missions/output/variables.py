@@ -1,4 +1,4 @@
-"""The registry of dataset variables (SPEC §11): names are a contract with
+"""The registry of dataset variables (docs/datasets.md): names are a contract with
 notebooks and reports.
 
 Each :class:`Variable` gives its dimensions, CF ``units`` (UDUNITS syntax),

@@ -1,4 +1,4 @@
-"""The attitude of a deforming structure: the best-fit rotation of its nodes (SPEC §11).
+"""The attitude of a deforming structure: the best-fit rotation of its nodes (docs/datasets.md).
 
 A flexible lattice has no rigid body axes, and a square dish has two equal
 moments of inertia, so principal axes are ill-defined.  The attitude is instead

@@ -1,4 +1,4 @@
-"""The shape-control loop of a ``[control]`` scene (SPEC §8, thesis §3.4, §4.2.2).
+"""The shape-control loop of a ``[control]`` scene (docs/control.md, thesis §3.4, §4.2.2).
 
 One velocity-form PID (:class:`structure.control.VelocityPID`) per top cell.
 Its control variable ``u_j`` [kg] is the gas moved into top cell ``j`` from the
@@ -198,10 +198,9 @@ class ControlSimulation:
     def apply(self, u: np.ndarray):
         """Set the control transfers ``u`` (top cells,) [kg] into the cell array."""
         gas = self.structure.cells
-        gas.control_gas[:] = 0.0
-        gas.control_gas[self.top] = u
-        gas.control_gas[self.below] = -u
-        gas.invalidate()
+        moved = np.zeros(gas.lattice.n_cells)
+        moved[self.top], moved[self.below] = u, -u
+        gas.set_control_gas(moved)
 
     def _record(self, recorder, t, state, e, u):
         n = self.structure.lattice.n_cells
@@ -219,7 +218,7 @@ class ControlSimulation:
                         wall_time=_time.perf_counter() - self._started, **optics)
 
     def run(self, recorder, on_progress=lambda t: None):
-        """Settle the inflated sheet, then ``cycles`` control cycles (SPEC §8)."""
+        """Settle the inflated sheet, then ``cycles`` control cycles (docs/control.md)."""
         self._started = _time.perf_counter()
         st = self.structure
         state = self._static(0.0, st.model.initial_state())

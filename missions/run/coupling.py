@@ -1,6 +1,6 @@
-"""The coupling loop between the structure and the orbit layer (SPEC §9).
+"""The coupling loop between the structure and the orbit layer (docs/orbit_coupling.md).
 
-Frames (SPEC §2): REBOUND carries the centre of mass (COM) in the orbit frame
+Frames (docs/modelling.md#units-and-frames): REBOUND carries the centre of mass (COM) in the orbit frame
 (inertial, primary-centred); the structure is integrated in the structure frame
 (axes parallel to the orbit frame, origin at the COM).
 
@@ -300,7 +300,7 @@ def _rsw(r, v):
 # --------------------------------------------------------------------------- simulation
 
 class OrbitSimulation(StructureSimulation):
-    """A scene's structure coupled to its COM orbit (SPEC §9): the simulation of ``[orbit]`` scenes.
+    """A scene's structure coupled to its COM orbit (docs/orbit_coupling.md): the simulation of ``[orbit]`` scenes.
 
     The initial structure state is the lattice turned by the initial attitude
     (:func:`initial_attitude`), with the rigid velocity ``ω × x``.

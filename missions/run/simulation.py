@@ -5,7 +5,7 @@ impacts, and the hook through which an environment (the orbit coupling of
 A *segment* is the interval between two consecutive stops: output times,
 impacts and, when an environment is attached, its exchange times.  Loads that
 an environment sets at the start of a segment stay as it set them until the
-segment ends (the staggered coupling of SPEC §9).
+segment ends (the staggered coupling of docs/orbit_coupling.md).
 """
 
 from __future__ import annotations
@@ -66,7 +66,7 @@ class Simulation(Protocol):
 
 
 def static_structure_variables(structure: Structure) -> dict:
-    """The lattice description every dataset carries (SPEC §11)."""
+    """The lattice description every dataset carries (docs/datasets.md)."""
     lat = structure.lattice
     return {
         "node_reference_position": lat.frame.node_xyz,
@@ -81,7 +81,7 @@ def static_structure_variables(structure: Structure) -> dict:
 
 
 class StructureSimulation:
-    """Run a scene's structure in time with generalised-α (SPEC §6), recording samples."""
+    """Run a scene's structure in time with generalised-α (docs/modelling.md#equations-of-motion-and-solvers), recording samples."""
 
     def __init__(self, scene, structure: Structure | None = None, environment=None,
                  initial_state: State | None = None):

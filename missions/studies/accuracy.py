@@ -1,4 +1,4 @@
-"""Accuracy against cost (SPEC §10): ``missions accuracy SCENE``.
+"""Accuracy against cost (docs/accuracy.md): ``missions accuracy SCENE``.
 
 A scene runs under a *ladder* of solver settings (:class:`Rung`: a label and
 ``--set`` overrides) and once under a much tighter *reference* setting. Each

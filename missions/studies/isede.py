@@ -71,13 +71,11 @@ class IsedeCombinations:
     def tip(self, label: str) -> np.ndarray:
         """Tip displacement (3,) [m] relative to the mount for one combination."""
         st = self.structure
-        for on, act, amount in zip(label, self.actuators, self.nominal):
-            act.amount[:] = amount if on == "1" else 0.0
-        st.cells.invalidate()
+        for index, (on, amount) in enumerate(zip(label, self.nominal)):
+            st.cells.set_actuator_amount(index, amount if on == "1" else 0.0)
         x0 = st.model.initial_state()
         res = solve_static(st.model, self.t_end, x0, start_sections=st.model.sections(0.0),
                            increments=4)
-        st.cells.invalidate()
         self.iterations += res.iterations
         u = res.state.x - x0.x
         return u[self.end_nodes].mean(axis=0) - u[self.mount_nodes].mean(axis=0)
