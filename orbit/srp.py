@@ -1,8 +1,10 @@
 """Solar radiation pressure on flat faces.
 
-Solar radiation pressure at 1 au: P⊙ = 4.56e-6 N/m² (Montenbruck & Gill,
-*Satellite Orbits*, §3.4: the solar flux ≈ 1367 W/m² divided by the
-speed of light), scaled with the inverse square of the Sun distance.
+Solar radiation pressure at 1 au: P⊙ = S⊙/c = 4.540e-6 N/m², the total solar
+irradiance S⊙ = 1360.8 ± 0.5 W/m² measured by SORCE/TIM at solar minimum (Kopp & Lean
+2011, *Geophys. Res. Lett.* 38, L01706; rounded to 1361 W/m² as in IAU 2015
+Resolution B3) divided by the speed of light c (astropy), scaled with the inverse square
+of the Sun distance (Montenbruck & Gill, *Satellite Orbits*, §3.4).
 
 Flat-plate force on a face of area A, outward normal n̂, with ŝ the unit vector
 from the face towards the Sun and cos θ = n̂·ŝ (Montenbruck & Gill §3.4,
@@ -18,11 +20,16 @@ the Sun (F·ŝ < 0 and F·n̂ < 0). With ρs = 1 at normal incidence |F|/A = 2P.
 
 import numpy as np
 
+from astropy import constants as _const
+
 from .errors import InvalidInput
 from .sun import AU
 
-#: Solar radiation pressure at 1 au (N/m²), Montenbruck & Gill §3.4.
-SOLAR_PRESSURE_1AU = 4.56e-6
+#: Total solar irradiance at 1 au (W/m²), Kopp & Lean 2011, GRL 38, L01706.
+SOLAR_CONSTANT = 1361.0
+
+#: Solar radiation pressure at 1 au (N/m²): P⊙ = S⊙/c, c from astropy (exact SI value).
+SOLAR_PRESSURE_1AU = SOLAR_CONSTANT / _const.c.value
 
 
 def solar_pressure(distance_m):

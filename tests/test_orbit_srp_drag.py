@@ -14,8 +14,11 @@ ANGLES = [0.0, 30.0, 60.0, 85.0, 120.0, 180.0]  # incidence angle between n̂ an
 
 
 def test_solar_pressure_inverse_square():
-    # 4.56e-6 N/m² at 1 au (Montenbruck & Gill §3.4), four times that at 0.5 au
-    assert solar_pressure(AU) == pytest.approx(4.56e-6, rel=1e-15)
+    # P = S/c at 1 au with the measured total solar irradiance S = 1361 W/m² (Kopp & Lean
+    # 2011, GRL 38, L01706) and c = 299 792 458 m/s (SI, exact): 4.5398e-6 N/m²;
+    # four times that at 0.5 au
+    assert solar_pressure(AU) == pytest.approx(1361.0 / 299_792_458.0, rel=1e-15)
+    assert solar_pressure(AU) == pytest.approx(4.5398e-6, rel=1e-5)
     assert solar_pressure(0.5 * AU) == pytest.approx(4 * SOLAR_PRESSURE_1AU, rel=1e-15)
 
 
