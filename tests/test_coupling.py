@@ -5,8 +5,9 @@ round-off bound is n·ε·max|f|; the mass-weighted COM of the nodes stays at th
 structure frame's origin when the loads sum to zero and the initial momentum is
 zero (Newton's second law); Horn (1987) recovers an exact rotation to round-off;
 a staggered coupling with the force held over each interval is first-order in
-the coupling step (the error halves with it); a free fall from rest from height
-h onto a body of surface gravity g takes √(2h/g) (h ≪ radius).
+the coupling step (the error halves with it); a radial free fall from rest at r0
+to r takes √(r0³/2μ)·(√(q(1−q)) + arccos √q), q = r/r0 (Kepler's radial orbit,
+from energy conservation).
 """
 
 import subprocess
@@ -114,11 +115,25 @@ def test_a_node_reaching_the_surface_ends_the_run_with_the_samples_so_far(tmp_pa
     ds = xr.open_dataset(tmp_path / "fall.nc")
     assert ds.attrs["complete"].startswith("false: node")
     t = (ds.time.values - ds.time.values[0]) / np.timedelta64(1, "s")
-    # the lowest nodes start h = 168 - 0.3 - 162.5 = 5.2 m above the surface; g = GM/r^2
+    # The one-layer dish (cells 0.3 m tall) falls rigidly, its lowest nodes 0.15 m below its
+    # COM; the COM starts at rest at r0 = 168 m and the nodes touch when it reaches
+    # r = 162.5 + 0.15 m. Radial Kepler free fall from rest (energy conservation,
+    # dr/dt = -sqrt(2 mu (1/r - 1/r0))) takes
+    #     t = sqrt(r0^3 / (2 mu)) * (sqrt(q (1 - q)) + arccos(sqrt(q))),  q = r / r0,
+    # = 334.54 s here (a constant g at mid-height would say 330.7 s).
     from orbit.bodies import APOPHIS
-    h = 168.0 - 0.3 - APOPHIS.radius
-    fall = np.sqrt(2 * h / (APOPHIS.gm / (APOPHIS.radius + h / 2) ** 2))
-    assert abs(t[-1] - fall) <= 10.0 + 0.02 * fall   # detection at the next coupling time
+    m = ds.node_mass.values
+    z0 = ds.node_position.values[0, :, 2]
+    offset = m @ z0 / m.sum() - z0.min()
+    assert offset == pytest.approx(0.15, rel=1e-3)
+    r0, q = 168.0, (APOPHIS.radius + offset) / 168.0
+    fall = np.sqrt(r0**3 / (2 * APOPHIS.gm)) * (np.sqrt(q * (1 - q)) + np.arccos(np.sqrt(q)))
+    # detected at the first coupling time (10 s apart) after the touch: t_fall <= t < t_fall + 10
+    assert fall <= t[-1] < fall + 10.0
+    # the reported touch time interpolates the clearance linearly over that coupling step:
+    # error <= g dt^2 / (8 v) = 1.0e-4 * 100 / (8 * 0.033) = 0.04 s, printed to 0.1 s
+    t_hit = float(result.reason.split("at t ≈ ")[1].split(" s")[0])
+    assert t_hit == pytest.approx(fall, abs=0.1)
     assert len(t) == int(t[-1] / 10.0) + 1           # every sample up to then
     assert "com_position" in ds and "srp_force" not in ds
 
