@@ -35,6 +35,7 @@ from structure.cellular import UniaxialActuator
 from structure.static import solve_static
 
 from conftest import cell_structure
+from missions.studies.fold import end_face_fold_angle as fold_angle
 
 N_CELLS = 16
 TOP, BOTTOM = np.arange(N_CELLS, 2 * N_CELLS), np.arange(N_CELLS)
@@ -52,21 +53,6 @@ def folded_strip(strain, increments):
     result = solve_static(model, 1.0, model.initial_state(), start_sections=cells.sections(0.0),
                           increments=increments)
     return lattice, cells, result.state
-
-
-def fold_angle(lattice, x):
-    """Signed rotation about +y (rad) from the first cells' −x face to the last cells' +x face.
-
-    Face normals from the deformed nodes, (c2 − c0) × (c3 − c1), averaged over the two
-    end faces; the first face's outward normal is reversed so both point along the strip.
-    """
-    def mean_normal(surface):
-        q = x[lattice.face_nodes[lattice.faces_on(surface)]]
-        n = np.cross(q[:, 2] - q[:, 0], q[:, 3] - q[:, 1])
-        n = (n / np.linalg.norm(n, axis=1)[:, None]).mean(axis=0)
-        return n / np.linalg.norm(n)
-    start, end = -mean_normal("-x"), mean_normal("+x")
-    return float(np.arctan2(np.cross(start, end)[1], start @ end))
 
 
 def fold_estimate(cells, strain):

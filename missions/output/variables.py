@@ -154,9 +154,13 @@ VARIABLES.update({
     "cell_count": Variable(("cell_count",), "1", "cells along the strip"),
     "cell_size": Variable(("cell_size",), "m", "initial cell size (edge length)"),
     "fold_angle": Variable(("cell_count", "strain"), "rad", "fold angle of the strip "
-                           "(total turning of its mid-surface), simulated"),
+                           "(rotation between its end faces), simulated"),
     "fold_angle_estimate": Variable(("cell_count", "strain"), "rad", "fold angle of the "
-                                    "strip, plane-section estimate N (eps_top - eps_bottom)/2"),
+                                    "strip, pin-jointed plane-section estimate "
+                                    "N (eps_top - eps_bottom)/2"),
+    "fold_angle_rigid_estimate": Variable(("cell_count", "strain"), "rad", "fold angle of "
+                                          "the strip, rigid-joint plane-section estimate "
+                                          "N (eps_top - eps_bottom)/2 / (1 + 2 I/(A L^2))"),
     "fold_height": Variable(("cell_count", "strain"), "m", "height of a 180 degree fold of "
                             "the strip's curvature (2 arc length / fold angle), simulated"),
     "fold_height_estimate": Variable(("cell_count", "strain"), "m", "height of a 180 degree "

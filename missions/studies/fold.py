@@ -21,9 +21,21 @@ its legs lie a diameter apart: the fold height (mid-surface to mid-surface) is
 
     h = 2 ρ = 4 L / (ε_t − ε_b) = 2 L / ε.
 
-From the simulation, ``θ`` is the total turning of the mid-level node line and
-``h = 2 s / θ`` with ``s`` the arc length of that line (the diameter of the
-circle of the same mean curvature).  The height map against cell size uses
+With rigid joints the x-edges' own bending stiffness EI resists the curvature
+as well as the layers' axial couple; minimising the plane-section energy per cell
+(tests/test_fold.py derives it) gives
+
+    θ_rigid = θ · 1 / (1 + 2 I / (A L²))
+
+with A, I the edge section's area and second moment: 0.643 of the pin-jointed
+183° (117.9°) for the fold scene's section at ±20 % (docs/modelling.md).
+
+From the simulation, ``θ`` is the rotation about +y between the strip's end
+faces (:func:`end_face_fold_angle`, the one fold-angle definition of the
+project: it includes the end half-cells, which the turning of a mid-line node
+polyline misses) and ``h = 2 s / θ`` with ``s`` the arc length of the mid-level
+node line, which runs from end face to end face (the diameter of the circle of
+the same mean curvature).  The height map against cell size uses
 geometric similarity, ``h(ε, L) = L · (h/L)_sim(ε)`` (the strip's shape scales
 with its cells for a given strain; docs/control.md).
 """
@@ -34,6 +46,7 @@ import numpy as np
 
 from structure.cellular import UniaxialActuator
 from structure.errors import InvalidInput
+from structure.faces import face_normals
 from structure.static import solve_static
 
 from missions.scenario.loading import load_scene
@@ -46,13 +59,29 @@ def _overrides(scene) -> list[str]:
     return [s.removeprefix("--set ") for s in scene.sources if s.startswith("--set ")]
 
 
-def fold_angle(x: np.ndarray, line: np.ndarray) -> tuple[float, float]:
-    """(total turning [rad], arc length [m]) of the node polyline ``x[line]`` in the x-z plane."""
-    p = x[line][:, [0, 2]]
-    seg = np.diff(p, axis=0)
-    cross = seg[:-1, 0] * seg[1:, 1] - seg[:-1, 1] * seg[1:, 0]
-    dot = np.einsum("ij,ij->i", seg[:-1], seg[1:])
-    return float(np.sum(np.arctan2(cross, dot))), float(np.linalg.norm(seg, axis=1).sum())
+def end_face_fold_angle(lattice, x: np.ndarray) -> float:
+    """Signed rotation about +y (rad) from the strip's −x end face to its +x end face.
+
+    Each end's normal is the mean of its faces' unit normals (their vector areas,
+    :func:`structure.faces.face_normals`) at the nodes ``x`` (n, 3) m; the −x
+    face's outward normal is reversed so that both point along the strip.  A
+    straight strip gives 0; a strip curling towards −z a negative angle.
+    """
+    def mean_normal(surface):
+        n = face_normals(x, lattice.face_nodes[lattice.faces_on(surface)]).mean(axis=0)
+        return n / np.linalg.norm(n)
+    start, end = -mean_normal("-x"), mean_normal("+x")
+    return float(np.arctan2(np.cross(start, end)[1], start @ end))
+
+
+def polyline_length(x: np.ndarray, line: np.ndarray) -> float:
+    """Arc length (m) of the node polyline ``x[line]``."""
+    return float(np.linalg.norm(np.diff(x[line], axis=0), axis=1).sum())
+
+
+def rigid_joint_factor(sections) -> float:
+    """1 / (1 + 2 I / (A L²)) (module docstring) of the strip's x-edges at rest."""
+    return 1.0 / (1.0 + 2.0 * sections.Iy[0] / (sections.A[0] * sections.L0[0] ** 2))
 
 
 class FoldSweep:
@@ -93,7 +122,8 @@ class FoldSweep:
 
     def run(self, recorder, on_progress=lambda t: None):
         shape = (self.counts.size, self.strains.size)
-        theta, theta0, height, height0, half = (np.full(shape, np.nan) for _ in range(5))
+        theta, theta0, theta_rigid, height, height0, half = (np.full(shape, np.nan)
+                                                             for _ in range(6))
         for i, n in enumerate(self.counts):
             st, top, bottom = self._strip(int(n))
             amp = float(min(top.amount.min(), -bottom.amount.max()))
@@ -105,6 +135,7 @@ class FoldSweep:
             line = 2 * (nx + 1) + np.arange(nx + 1)     # nodes (a, 0, 1): mid level, y = 0
             state = st.model.initial_state()
             L = lat.edge_length
+            rigid = rigid_joint_factor(st.cells.sections(top.start))
             t_prev = top.start
             for col in np.argsort(self.strains):
                 eps = self.strains[col]
@@ -114,14 +145,16 @@ class FoldSweep:
                 state, t_prev = res.state, t
                 self.iterations += res.iterations
                 d_eps = float(top.value(t)[0] - bottom.value(t)[0])
-                turn, s = fold_angle(state.x, line)
-                theta[i, col] = abs(turn)         # the strip curls away from its longer top
+                # the strip curls away from its longer top
+                theta[i, col] = abs(end_face_fold_angle(lat, state.x))
                 theta0[i, col] = n * d_eps / 2.0
-                height[i, col] = 2.0 * s / theta[i, col]
+                theta_rigid[i, col] = theta0[i, col] * rigid
+                height[i, col] = 2.0 * polyline_length(state.x, line) / theta[i, col]
                 height0[i, col] = 4.0 * L / d_eps
                 half[i, col] = np.pi * n / theta[i, col]
             on_progress(self.scene.duration * (i + 1) / self.counts.size)
-        self.result = dict(fold_angle=theta, fold_angle_estimate=theta0, fold_height=height,
+        self.result = dict(fold_angle=theta, fold_angle_estimate=theta0,
+                           fold_angle_rigid_estimate=theta_rigid, fold_height=height,
                            fold_height_estimate=height0, cells_for_half_turn=half)
         edge = st.lattice.edge_length
         for name, value in (("strain", self.strains), ("cell_count", self.counts),
