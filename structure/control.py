@@ -36,10 +36,29 @@ force formulation.
 Start-up.  The thesis makes "the first three error values identical": at the
 first update ``e_{−1} = e_{−2} = e_0``.  The first increment is then the pure
 integral term ``Kp·(τ/Ti)·e_0``.
+
+Optical least squares
+---------------------
+The second law (``"optical_least_squares"``) senses each top face's normal (sun
+sensors on the faces) and drives the *tilt residual* ``r = (n_x − n*_x, n_y − n*_y)``
+(2f,) [rad, to first order] to zero, with ``n*`` the normals that send the
+face-centre rays through the focus (:func:`structure.optics.ideal_facet_normals`).
+With the sensitivity ``J = ∂r/∂u`` (2f, c) [rad kg⁻¹] of the residual to the
+cells' gas transfers, each cycle takes the regularised Gauss–Newton step
+
+    δu = argmin ‖J δu + r‖² + λ² ‖δu‖²,    λ = ρ σ₁,
+
+ρ the relative regularisation and σ₁ the largest singular value of J (Tikhonov
+regularisation; Hansen 1998, *Rank-Deficient and Discrete Ill-Posed Problems*, SIAM,
+the filter factors σᵢ²/(σᵢ² + λ²)): with the SVD ``J = U Σ Vᵀ``, ``δu = −V diag(σᵢ/(σᵢ² + λ²)) Uᵀ r``.  The singular values and
+the left singular vectors outside the range of ``J`` are the controllability
+analysis (:class:`Controllability`): residual patterns in that complement are
+tilt patterns the lattice cannot make.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
@@ -48,6 +67,13 @@ from .errors import InvalidInput
 
 #: Target surface: vectorised function of x, y (m, dish frame) returning z (m).
 Target = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+#: Control laws: one velocity PID per top cell on the height signal, or the
+#: regularised least-squares step on the sensed facet tilts (module docstring).
+CONTROL_LAWS = ("pid", "optical_least_squares")
+
+#: Default relative regularisation ρ = λ/σ₁ of the least-squares step.
+DEFAULT_REGULARISATION = 1e-3
 
 
 def _pid_coefficients(kp: float, ki: float, kd: float, tau: float) -> tuple[float, float, float]:
@@ -223,3 +249,78 @@ def error_percent_of_initial_range(e, e0) -> np.ndarray:
     if not span > 0.0:
         raise InvalidInput("the initial error map has zero range; percentages are undefined")
     return 100.0 * np.asarray(e, dtype=float) / span
+
+
+def tilt_residual(normals, ideal_normals) -> np.ndarray:
+    """Tilt residual (2f,) [rad to first order]: ``n_x − n*_x`` of every face, then
+    ``n_y − n*_y``, for unit normals (f, 3) near +z and their targets ``n*`` (f, 3)."""
+    n = np.asarray(normals, dtype=float)
+    s = np.asarray(ideal_normals, dtype=float)
+    if n.shape != s.shape or n.ndim != 2 or n.shape[1] != 3:
+        raise InvalidInput(f"normals and targets must both be (f, 3), got {n.shape}, {s.shape}")
+    return np.concatenate([n[:, 0] - s[:, 0], n[:, 1] - s[:, 1]])
+
+
+def finite_difference_sensitivity(response, u, step) -> np.ndarray:
+    """Forward-difference Jacobian (m, c) of ``response(u)`` (m,) at ``u`` (c,).
+
+    Column j is ``(response(u + h e_j) − response(u)) / h`` with ``h = step``;
+    the truncation error is ``h/2 · ∂²r/∂u_j²``.
+    """
+    u = np.asarray(u, dtype=float)
+    h = float(step)
+    if not h > 0.0:
+        raise InvalidInput(f"finite-difference step must be > 0, got {step}")
+    r0 = np.asarray(response(u), dtype=float)
+    J = np.empty((r0.size, u.size))
+    for j in range(u.size):
+        du = np.zeros_like(u)
+        du[j] = h
+        J[:, j] = (np.asarray(response(u + du), dtype=float) - r0) / h
+    return J
+
+
+@dataclass(frozen=True)
+class Controllability:
+    """SVD ``J = U Σ Vᵀ`` of a sensitivity (m, c) and what it can and cannot reach.
+
+    ``singular_values`` (min(m, c),) in the unit of J; ``rank``: singular values above
+    ``tolerance · σ₁``; ``unreachable`` (m, m − rank): an orthonormal basis of the
+    residual patterns outside the range of J (the left singular vectors beyond the
+    rank, completed to R^m), which no action changes to first order.
+    """
+
+    singular_values: np.ndarray
+    rank: int
+    left: np.ndarray
+    right: np.ndarray
+    unreachable: np.ndarray
+
+    @classmethod
+    def of(cls, J, tolerance: float = 1e-9) -> "Controllability":
+        J = np.asarray(J, dtype=float)
+        if J.ndim != 2 or J.size == 0:
+            raise InvalidInput(f"sensitivity must be a non-empty (m, c) matrix, got {J.shape}")
+        U, S, Vt = np.linalg.svd(J, full_matrices=True)
+        rank = int(np.sum(S > tolerance * S[0])) if S[0] > 0 else 0
+        return cls(singular_values=S, rank=rank, left=U[:, :S.size], right=Vt[:S.size].T,
+                   unreachable=U[:, rank:])
+
+    def unreachable_part(self, r) -> np.ndarray:
+        """The part (m,) of a residual ``r`` (m,) that no action removes to first order:
+        its projection on :attr:`unreachable` (the least-squares residual of J δu = −r)."""
+        r = np.asarray(r, dtype=float)
+        return self.unreachable @ (self.unreachable.T @ r)
+
+    def step(self, r, regularisation: float = DEFAULT_REGULARISATION) -> np.ndarray:
+        """The Tikhonov step δu (c,) = argmin ‖J δu + r‖² + (ρ σ₁)² ‖δu‖² (module docstring),
+        within the numerical range of J (singular values beyond :attr:`rank` take no step)."""
+        rho = float(regularisation)
+        if not rho >= 0.0:
+            raise InvalidInput(f"regularisation must be >= 0, got {regularisation}")
+        S = self.singular_values
+        lam2 = (rho * S[0]) ** 2
+        keep = np.arange(S.size) < self.rank        # directions J does not reach: no step
+        filt = np.zeros_like(S)
+        filt[keep] = S[keep] / (S[keep] ** 2 + lam2)
+        return -self.right @ (filt * (self.left.T @ np.asarray(r, dtype=float)))

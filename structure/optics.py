@@ -16,7 +16,14 @@ that they are never confused:
   2f + r²/(4f)).
 
 Each face is represented by its centre (mean of its 4 corners) and the unit
-normal from the cross product of its diagonals.  Planes are given by their
+normal from the cross product of its diagonals.  Two ray spots are named apart:
+**face-centre rays** (:func:`ray_spread`, one ray per face from its centre) and
+**facet-sampled rays** (:func:`facet_sampled_ray_spread`, rays from points
+spread over each face, each face a flat mirror with its one normal).  A flat
+facet of width w returns a beam of its own width, so the facet-sampled spot
+cannot be smaller than about w/√6 RMS (a uniform square of side w) whatever
+the tilts; the Sun's finite disc adds its image, of radius
+:data:`SOLAR_ANGULAR_RADIUS` × distance (:func:`solar_image_radius`).  Planes are given by their
 distance ``d`` [m] from ``origin`` (the dish centre) along the unit ``axis``
 (default +z).  Spot radii are measured from the axis (where a receiver on the
 axis sits); the spread about the spot's own centroid is reported beside it.
@@ -30,6 +37,51 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from .errors import InvalidInput
+
+
+#: Angular radius of the Sun seen from 1 au [rad]: the IAU 2015 nominal solar radius
+#: 695 700 km (Resolution B3) over 1 au = 149 597 870 700 m (IAU 2012 B2): 4.6505e-3 rad.
+SOLAR_ANGULAR_RADIUS = 695_700e3 / 149_597_870_700.0
+
+
+def solar_image_radius(distance):
+    """Radius [m] of the Sun's image at ``distance`` [m] from a perfect mirror point:
+    ``distance · tan α⊙`` with α⊙ = :data:`SOLAR_ANGULAR_RADIUS`: each mirror point
+    reflects the Sun's disc as a cone of that half-angle, so even a perfect
+    concentrator's spot at its focus is the Sun's image of this radius."""
+    return np.asarray(distance, dtype=float) * np.tan(SOLAR_ANGULAR_RADIUS)
+
+
+def ideal_facet_normals(face_centres, focus, axis=(0.0, 0.0, 1.0)) -> np.ndarray:
+    """Unit normals (f, 3) that reflect light arriving along −axis at ``face_centres``
+    (f, 3) [m] exactly through the point ``focus`` (3,) [m].
+
+    Law of reflection: the normal bisects the reversed incident direction ``a`` and
+    the direction to the focus, ``n ∝ a + (F − p)/|F − p|``.
+    """
+    p = np.asarray(face_centres, dtype=float)
+    _, a = _frame((0.0, 0.0, 0.0), axis)
+    to_focus = np.asarray(focus, dtype=float).reshape(3) - p
+    dist = np.linalg.norm(to_focus, axis=1)
+    if np.any(dist <= 0.0):
+        raise InvalidInput("a face centre lies at the focus")
+    n = a + to_focus / dist[:, None]
+    return n / np.linalg.norm(n, axis=1)[:, None]
+
+
+def facet_sample_points(corners, samples: int) -> np.ndarray:
+    """Points (f, s², 3) [m] spread over quadrilateral faces with ``corners`` (f, 4, 3)
+    (cyclic order): the bilinear patch through the corners at the centres of an
+    s × s grid of equal parameter cells (a square facet gets equal-area samples)."""
+    q = np.asarray(corners, dtype=float)
+    if q.ndim != 3 or q.shape[1:] != (4, 3):
+        raise InvalidInput(f"face corners must have shape (f, 4, 3), got {q.shape}")
+    if int(samples) < 1:
+        raise InvalidInput(f"samples per facet side must be >= 1, got {samples}")
+    g = (np.arange(int(samples)) + 0.5) / int(samples)
+    s, t = (w.ravel() for w in np.meshgrid(g, g, indexing="ij"))
+    w = np.stack([(1 - s) * (1 - t), s * (1 - t), s * t, (1 - s) * t], axis=1)   # cyclic
+    return np.einsum("kc,fcx->fkx", w, q)
 
 
 def reflect(d, n) -> np.ndarray:
@@ -159,6 +211,29 @@ def ray_spread(face_centres, face_normals, distances, origin=(0.0, 0.0, 0.0),
     """
     return _spread(face_centres, incident_reflections(face_normals, axis), distances,
                    origin, axis, forward_only=True)
+
+
+def facet_sampled_ray_spread(corners, face_normals, distances, samples: int = 5,
+                             origin=(0.0, 0.0, 0.0), axis=(0.0, 0.0, 1.0)) -> Spread:
+    """Spread of reflected rays from ``samples``² points over each flat facet.
+
+    ``corners`` (f, 4, 3) [m], one unit normal per facet (f, 3); light arrives
+    along −axis and each facet reflects it as a plane mirror (every sample of a
+    facet leaves in that facet's reflected direction).  See the module docstring
+    for why this is named apart from :func:`ray_spread` (face-centre rays).
+    """
+    pts = facet_sample_points(corners, samples)
+    k = pts.shape[1]
+    dirs = np.repeat(incident_reflections(face_normals, axis), k, axis=0)
+    return _spread(pts.reshape(-1, 3), dirs, distances, origin, axis, forward_only=True)
+
+
+def facet_sampled_ray_best_focus(corners, face_normals, samples: int = 5,
+                                 origin=(0.0, 0.0, 0.0), axis=(0.0, 0.0, 1.0)) -> Focus:
+    """Best focus (least RMS radius about the axis) of the facet-sampled rays."""
+    pts = facet_sample_points(corners, samples)
+    dirs = np.repeat(incident_reflections(face_normals, axis), pts.shape[1], axis=0)
+    return _best_focus(pts.reshape(-1, 3), dirs, origin, axis, forward_only=True)
 
 
 def normal_best_focus(face_centres, face_normals, origin=(0.0, 0.0, 0.0),

@@ -3,8 +3,13 @@
 import numpy as np
 import pytest
 
-from structure.faces import face_centres, face_normals
-from structure.optics import (normal_best_focus, normal_spread, ray_best_focus, ray_spread, reflect, smallest_max_radius)
+from structure.errors import InvalidInput
+from structure.faces import face_centres, face_corners, face_normals
+from structure.optics import (SOLAR_ANGULAR_RADIUS, facet_sample_points,
+                              facet_sampled_ray_best_focus, facet_sampled_ray_spread,
+                              ideal_facet_normals, normal_best_focus, normal_spread,
+                              ray_best_focus, ray_spread, reflect, smallest_max_radius,
+                              solar_image_radius)
 
 
 def faceted(surface, diameter, n):
@@ -97,3 +102,72 @@ def test_spread_curves_and_max_radius_focus():
     assert mm.distance == pytest.approx(R, rel=1e-5)
     rays = ray_spread(c, nrm, [-1.0, R / 2])
     assert rays.count[0] == 0 and rays.count[1] == len(c)   # rays only travel forward
+
+
+def test_ideal_facet_normals_send_face_centre_rays_through_the_focus():
+    # Reference: the law of reflection — with n* bisecting the reversed incident direction
+    # +z and the direction to F, the reflected ray from each centre points exactly at F
+    # (round-off); so the face-centre ray spot on the plane through F is zero.
+    rng = np.random.default_rng(1)
+    c = np.column_stack([rng.uniform(-1.5, 1.5, (40, 2)), rng.uniform(-0.1, 0.3, 40)])
+    F = np.array([0.1, -0.05, 2.0])
+    n = ideal_facet_normals(c, F)
+    np.testing.assert_allclose(np.linalg.norm(n, axis=1), 1.0, rtol=1e-15)
+    r = reflect(np.broadcast_to([0.0, 0.0, -1.0], n.shape), n)
+    v = (F - c) / np.linalg.norm(F - c, axis=1)[:, None]
+    np.testing.assert_allclose(r, v, atol=1e-15)
+    spot = ray_spread(c, n, [F[2]], origin=[F[0], F[1], 0.0])
+    assert spot.rms_radius[0] < 1e-14
+    with pytest.raises(InvalidInput):
+        ideal_facet_normals([F], F)
+
+
+@pytest.mark.parametrize("s", [1, 2, 5])
+def test_facet_samples_of_a_flat_sheet_return_as_a_beam_of_their_own_size(s):
+    # Reference: a flat facet under axial light reflects every sample straight back (+z),
+    # so on any plane the samples keep their x-y positions; for an s x s grid of cell
+    # centres over a square of side w the mean square offset from its centre is
+    # w^2 (s^2 - 1)/(6 s^2) (discrete uniform variance (s^2 - 1)/(12 s^2) per axis).
+    nodes, faces, w = faceted(lambda x, y: 0.0 * x, 3.0, 1)
+    q = face_corners(nodes, faces)
+    pts = facet_sample_points(q, s)
+    assert pts.shape == (1, s * s, 3)
+    np.testing.assert_allclose(pts[0].mean(axis=0), [0.0, 0.0, 0.0], atol=1e-15)
+    n = face_normals(nodes, faces, towards=[0, 0, 1])
+    spot = facet_sampled_ray_spread(q, n, [0.7, 5.0], samples=s)
+    np.testing.assert_allclose(spot.rms_radius, w * np.sqrt((s * s - 1) / (6 * s * s)),
+                               rtol=1e-14, atol=1e-15)
+    with pytest.raises(InvalidInput):
+        facet_sample_points(q, 0)
+
+
+def test_facet_size_limits_the_sampled_spot_of_an_ideal_faceted_paraboloid():
+    # Reference: each flat facet of an ideal faceted paraboloid (corners on z = r^2/4f) returns
+    # a parallel beam of its own width w; on the focal plane a beam leaving at angle 2θ to the
+    # axis is stretched by at most 1/cos 2θ (θ the facet tilt), so the sampled RMS spot lies
+    # between the flat-sheet value w sqrt((s^2-1)/(6 s^2)) (above) and that over cos 2θ_max,
+    # while the face-centre spot is ~0 (test above).  f = 2 m, D = 3 m, 9 x 9 facets: the
+    # 9x9x2 dish of paraboloid_fd066.
+    f, D, s = 2.0, 3.0, 9
+    nodes, faces, w = faceted(lambda x, y: (x * x + y * y) / (4 * f), D, 9)
+    q = face_corners(nodes, faces)
+    n = face_normals(nodes, faces, towards=[0, 0, 1])
+    sampled = facet_sampled_ray_spread(q, n, [f], samples=s).rms_radius[0]
+    flat = w * np.sqrt((s * s - 1) / (6 * s * s))
+    cos2 = np.cos(2 * np.arccos(n[:, 2].min()))
+    assert flat <= sampled <= flat / cos2
+    # the face-centre rays meet at f + h^2/(8f) (test above): at f their spot is 4.9 mm,
+    # a thirtieth of the sampled one
+    assert ray_spread(face_centres(nodes, faces), n, [f]).rms_radius[0] < sampled / 20
+    best = facet_sampled_ray_best_focus(q, n, samples=s)
+    assert best.rms_radius <= sampled and best.rms_radius >= 0.9 * flat
+
+
+def test_solar_image_radius():
+    # Reference: the Sun's angular radius from 1 au, IAU 2015 nominal radius over the IAU au
+    # (astropy's constants, a peer source): 4.65 mrad; its image at f = 2 m is 9.30 mm.
+    from astropy import constants as const
+
+    assert SOLAR_ANGULAR_RADIUS == pytest.approx(const.R_sun.value / const.au.value, rel=1e-12)
+    assert SOLAR_ANGULAR_RADIUS == pytest.approx(4.65e-3, rel=1e-3)
+    assert solar_image_radius(2.0) == pytest.approx(9.30e-3, rel=1e-3)

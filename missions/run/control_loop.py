@@ -58,6 +58,19 @@ generalised-α (faithful: the gas step excites vibrations that the next
 measurement sees).  The loop starts from the inflated flat sheet settled
 statically.  Without ``period`` (static settling only) τ = :data:`DEFAULT_PERIOD`.
 
+The optical law (``law = "optical_least_squares"``)
+--------------------------------------------------
+Sun sensors on the top faces measure their normals; the residual is their tilt
+from the normals that send the face-centre rays through the focus (the
+paraboloid's f, or R/2 for a sphere, above the dish centre;
+:func:`structure.control.tilt_residual`).  The sensitivity ``J = ∂r/∂u`` is taken
+by forward differences through the static solver (one solve per top cell, a
+transfer of :data:`FD_STEP` of a cell's gas, from the current equilibrium), at
+the first cycle and then every ``sensitivity_every`` cycles; each cycle adds the
+regularised least-squares step of :class:`structure.control.Controllability` to
+the transfers and clips them to the same gas limits as the PID.  The largest and
+smallest singular values of the last ``J`` go into the run's statistics.
+
 Dataset: one sample per cycle, at the cycle time ``n τ`` (``cycles + 1`` samples,
 the last after the last action): ``control_error`` and ``control_action``
 (per cell; NaN error for cells that are not top cells), the error as a
@@ -71,8 +84,11 @@ import time as _time
 
 import numpy as np
 
-from structure.control import VelocityPID, control_error, dish_centre, \
-    error_percent_of_initial_range, paraboloid_target, sphere_target
+from structure.control import Controllability, VelocityPID, control_error, dish_centre, \
+    error_percent_of_initial_range, finite_difference_sensitivity, paraboloid_target, \
+    sphere_target, tilt_residual
+from structure.faces import face_centres, face_normals
+from structure.optics import ideal_facet_normals
 from structure.integrators import GeneralizedAlpha
 from structure.errors import IntegrationFailed
 from structure.static import solve_static
@@ -85,6 +101,10 @@ from missions.run.simulation import static_structure_variables
 #: plant has no time scale; 1 s makes the thesis's ``Ki = 0.5``, ``Kd = 0.1`` (integral and
 #: derivative times in s) the ratios τ/Ti = 2, Td/τ = 0.1.
 DEFAULT_PERIOD = 1.0
+
+#: Finite-difference step of the optical law's sensitivity, as a fraction of a cell's
+#: inflated gas (the tilts are linear in it to ~1e-3 at this size: docs/control.md).
+FD_STEP = 1e-3
 
 #: Newton tolerance of each static settle: corrections below 1e-7 of the largest edge
 #: (0.03 µm on 30 cm cells), far below the millimetre errors the loop resolves.
@@ -102,6 +122,12 @@ def nominal_normal_focus(control: dict) -> float:
     """Where the target's normals meet [m]: the sphere's centre R, or 2f for a paraboloid
     (its paraxial normals cross the axis at 2f)."""
     return control["radius"] if control["target"] == "sphere" else 2.0 * control["focal_length"]
+
+
+def optical_focus_height(control: dict) -> float:
+    """Height [m] of the focus above the dish centre that the optical law aims the
+    face-centre rays at: the paraboloid's f, or the paraxial focus R/2 of a sphere."""
+    return control["radius"] / 2.0 if control["target"] == "sphere" else control["focal_length"]
 
 
 def neighbour_difference_matrix(nx: int, ny: int) -> np.ndarray:
@@ -136,13 +162,18 @@ class ControlSimulation:
         self.period = c["period"] if c["period"] is not None else DEFAULT_PERIOD
         self.settle = c["settle"]
         g = c["gains"]
+        self.law = c["law"]
         self.pid = VelocityPID(g["kp"], g["ki"], g["kd"], self.period, self.top.size)
+        self.focus_height = optical_focus_height(c)
+        self.controllability = None
+        self.u = np.zeros(self.top.size)
         self.neighbours = neighbour_difference_matrix(nx, ny)
         inflated = float(np.max(scene.structure["inflated_gas_mass"]))
         #: Plane-section sensitivity g = 2 L / (3 m₀) [m kg⁻¹] of the curvature signal.
         self.sensitivity = 2.0 * lattice.edge_length / (3.0 * inflated)
         self.distances = focus_distances(2.0 * nominal_normal_focus(c))
         self.static_iterations = 0
+        self.cycles_done = 0
         self._before = None
         self.integrator = None
         self.e0 = None
@@ -155,9 +186,13 @@ class ControlSimulation:
     def solver_settings(self) -> dict:
         c = self.control
         out = {"integrator": "static" if self.settle == "static" else "generalized-alpha",
-               "control": "velocity PID on the local curvature error", "settle": self.settle,
+               "control": ("velocity PID on the local curvature error" if self.law == "pid"
+                           else "regularised least squares on the sensed facet tilts"),
+               "law": self.law, "settle": self.settle,
                "period_s": self.period, "cycles": c["cycles"], "gains": dict(c["gains"]),
                "sensitivity_m_per_kg": self.sensitivity,
+               "regularisation": c["regularisation"],
+               "sensitivity_every": c["sensitivity_every"],
                "formulation": self.structure.model.formulation}
         if self.settle == "dynamic":
             s = alpha_settings(self.scene)
@@ -166,7 +201,11 @@ class ControlSimulation:
         return out
 
     def statistics(self) -> dict:
-        out = {"cycles": self.pid.steps, "static_newton_iterations": self.static_iterations}
+        out = {"cycles": self.cycles_done, "static_newton_iterations": self.static_iterations}
+        if self.controllability is not None:
+            s = self.controllability.singular_values
+            out.update(tilt_singular_value_max_rad_per_kg=float(s[0]),
+                       tilt_singular_value_min_rad_per_kg=float(s[-1]))
         if self.integrator is not None:
             st = self.integrator.stats
             out.update(steps=st.steps, rejected_steps=st.rejected,
@@ -178,6 +217,26 @@ class ControlSimulation:
         """Height errors e (top cells,) [m] of node positions ``x``."""
         centres = self.structure.cells.top_face_centres(x)
         return control_error(centres, dish_centre(centres), self.target)
+
+    def tilts(self, x: np.ndarray) -> np.ndarray:
+        """Tilt residual (2 × top cells,) [rad] of the top faces at node positions ``x``."""
+        centres = face_centres(x, self.top_faces)
+        normals = face_normals(x, self.top_faces, towards=(0.0, 0.0, 1.0))
+        focus = dish_centre(centres) + np.array([0.0, 0.0, self.focus_height])
+        return tilt_residual(normals, ideal_facet_normals(centres, focus))
+
+    def tilt_sensitivity(self, t: float, state, u: np.ndarray) -> np.ndarray:
+        """∂(tilt residual)/∂u (2c, c) [rad kg⁻¹] at the equilibrium ``state`` with transfers
+        ``u``, by forward differences through the static solver; ``u`` is re-applied after."""
+        self._before = self.structure.model.sections(t)     # the sections in equilibrium
+
+        def response(v):
+            self.apply(v)
+            return self.tilts(self._static(t, state).x)
+        m0 = float(np.max(self.scene.structure["inflated_gas_mass"]))
+        J = finite_difference_sensitivity(response, u, FD_STEP * m0)
+        self.apply(u)
+        return J
 
     def _static(self, t, state):
         """Equilibrium at ``t`` from ``state``; when Newton does not converge in one step
@@ -237,18 +296,35 @@ class ControlSimulation:
             on_progress(t * self.scene.duration / (cycles * self.period))
             if n == cycles:
                 break
-            u = self._act(t, self.neighbours @ e)
+            u = self._act(t, state, e) if self.law == "pid" else self._act_optical(n, t, state)
+            self.cycles_done += 1
             state = self._settle(t + self.period, state)
 
-    def _act(self, t: float, signal: np.ndarray) -> np.ndarray:
-        """PID update on the curvature signal [m] at ``t``; the limited action [kg]."""
+    def _limits(self, t: float):
+        """Transfers [kg] that drain neither the top cell nor the one below it."""
         m = np.asarray(self.structure.gas.mass(t))
-        low, high = -m[self.top], m[self.below]
-        u = np.clip(self.pid.update(signal) / self.sensitivity, low, high)
+        return -m[self.top], m[self.below]
+
+    def _act(self, t: float, state, e: np.ndarray) -> np.ndarray:
+        """PID update on the curvature signal [m] at ``t``; the limited action [kg]."""
+        low, high = self._limits(t)
+        u = np.clip(self.pid.update(self.neighbours @ e) / self.sensitivity, low, high)
         self.pid.u = u * self.sensitivity
         self._before = self.structure.model.sections(t)     # the sections in equilibrium
         self.apply(u)
         return u
+
+    def _act_optical(self, n: int, t: float, state) -> np.ndarray:
+        """Regularised least-squares step on the tilt residual; the limited action [kg]."""
+        every = self.control["sensitivity_every"]
+        if self.controllability is None or (every and n % every == 0):
+            self.controllability = Controllability.of(self.tilt_sensitivity(t, state, self.u))
+        low, high = self._limits(t)
+        step = self.controllability.step(self.tilts(state.x), self.control["regularisation"])
+        self.u = np.clip(self.u + step, low, high)
+        self._before = self.structure.model.sections(t)
+        self.apply(self.u)
+        return self.u
 
     def _settle(self, t_next: float, state):
         if self.settle == "static":
