@@ -66,8 +66,11 @@ paraboloid's f, or R/2 for a sphere, above the dish centre;
 :func:`structure.control.tilt_residual`).  The sensitivity ``J = ∂r/∂u`` is taken
 by forward differences through the static solver (one solve per top cell, a
 transfer of :data:`FD_STEP` of a cell's gas, from the current equilibrium), at
-the first cycle and then every ``sensitivity_every`` cycles; each cycle adds the
-regularised least-squares step of :class:`structure.control.Controllability` to
+the first cycle and again whenever a transfer has moved by more than
+:data:`RELINEARISE` of a cell's gas since (the tilts are nonlinear in the gas: a
+sensitivity kept from the flat sheet diverges after four cycles on
+``paraboloid_fd066``; docs/control.md); each cycle adds the regularised
+least-squares step (ρ = :data:`structure.control.DEFAULT_REGULARISATION`) of :class:`structure.control.Controllability` to
 the transfers and clips them to the same gas limits as the PID.  The largest and
 smallest singular values of the last ``J`` go into the run's statistics.
 
@@ -84,7 +87,7 @@ import time as _time
 
 import numpy as np
 
-from structure.control import Controllability, VelocityPID, control_error, dish_centre, \
+from structure.control import DEFAULT_REGULARISATION, Controllability, VelocityPID, control_error, dish_centre, \
     error_percent_of_initial_range, finite_difference_sensitivity, paraboloid_target, \
     sphere_target, tilt_residual
 from structure.faces import face_centres, face_normals
@@ -105,6 +108,10 @@ DEFAULT_PERIOD = 1.0
 #: Finite-difference step of the optical law's sensitivity, as a fraction of a cell's
 #: inflated gas (the tilts are linear in it to ~1e-3 at this size: docs/control.md).
 FD_STEP = 1e-3
+
+#: Largest change of a transfer since the last sensitivity, as a fraction of a cell's
+#: inflated gas, beyond which the optical law recomputes the sensitivity.
+RELINEARISE = 0.02
 
 #: Newton tolerance of each static settle: corrections below 1e-7 of the largest edge
 #: (0.03 µm on 30 cm cells), far below the millimetre errors the loop resolves.
@@ -167,6 +174,8 @@ class ControlSimulation:
         self.focus_height = optical_focus_height(c)
         self.controllability = None
         self.u = np.zeros(self.top.size)
+        self._u_linear = self.u
+        self.linearisations = 0
         self.neighbours = neighbour_difference_matrix(nx, ny)
         inflated = float(np.max(scene.structure["inflated_gas_mass"]))
         #: Plane-section sensitivity g = 2 L / (3 m₀) [m kg⁻¹] of the curvature signal.
@@ -191,8 +200,7 @@ class ControlSimulation:
                "law": self.law, "settle": self.settle,
                "period_s": self.period, "cycles": c["cycles"], "gains": dict(c["gains"]),
                "sensitivity_m_per_kg": self.sensitivity,
-               "regularisation": c["regularisation"],
-               "sensitivity_every": c["sensitivity_every"],
+               "regularisation": DEFAULT_REGULARISATION, "relinearise": RELINEARISE,
                "formulation": self.structure.model.formulation}
         if self.settle == "dynamic":
             s = alpha_settings(self.scene)
@@ -204,7 +212,8 @@ class ControlSimulation:
         out = {"cycles": self.cycles_done, "static_newton_iterations": self.static_iterations}
         if self.controllability is not None:
             s = self.controllability.singular_values
-            out.update(tilt_singular_value_max_rad_per_kg=float(s[0]),
+            out.update(sensitivities=self.linearisations,
+                       tilt_singular_value_max_rad_per_kg=float(s[0]),
                        tilt_singular_value_min_rad_per_kg=float(s[-1]))
         if self.integrator is not None:
             st = self.integrator.stats
@@ -296,7 +305,7 @@ class ControlSimulation:
             on_progress(t * self.scene.duration / (cycles * self.period))
             if n == cycles:
                 break
-            u = self._act(t, state, e) if self.law == "pid" else self._act_optical(n, t, state)
+            u = self._act(t, state, e) if self.law == "pid" else self._act_optical(t, state)
             self.cycles_done += 1
             state = self._settle(t + self.period, state)
 
@@ -314,13 +323,15 @@ class ControlSimulation:
         self.apply(u)
         return u
 
-    def _act_optical(self, n: int, t: float, state) -> np.ndarray:
+    def _act_optical(self, t: float, state) -> np.ndarray:
         """Regularised least-squares step on the tilt residual; the limited action [kg]."""
-        every = self.control["sensitivity_every"]
-        if self.controllability is None or (every and n % every == 0):
+        m0 = float(np.max(self.scene.structure["inflated_gas_mass"]))
+        if self.controllability is None or np.abs(self.u - self._u_linear).max() > RELINEARISE * m0:
             self.controllability = Controllability.of(self.tilt_sensitivity(t, state, self.u))
+            self._u_linear = self.u.copy()
+            self.linearisations += 1
         low, high = self._limits(t)
-        step = self.controllability.step(self.tilts(state.x), self.control["regularisation"])
+        step = self.controllability.step(self.tilts(state.x), DEFAULT_REGULARISATION)
         self.u = np.clip(self.u + step, low, high)
         self._before = self.structure.model.sections(t)
         self.apply(self.u)

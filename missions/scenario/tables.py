@@ -16,7 +16,7 @@ from orbit.bodies import BODY_NAMES
 from orbit.shadow import MODELS as SHADOW_MODELS
 from orbit.srp import SOLAR_PRESSURE_1AU
 from structure.cellular import CellArray
-from structure.control import CONTROL_LAWS, DEFAULT_REGULARISATION
+from structure.control import CONTROL_LAWS
 from structure.cells import AIR_GAS_CONSTANT, DEFAULT_RIGID_FACTOR, KINDS as CELL_KINDS, CellDesign
 from structure.gas import PROFILES, Inflation
 from structure.integrators import AlphaSettings
@@ -272,15 +272,7 @@ CONTROL = Table("control", {
     "cycles": Field(Integer(minimum=1), REQUIRED, "number of control cycles"),
     "settle": Field(Choice("static", "dynamic"), "static",
                     "settle each cycle by a static solve, or by running the dynamics for a period"),
-    "law": Field(Choice(*CONTROL_LAWS), CONTROL_LAWS[0],
-                 "control law: PID on the height signal, or regularised least squares on the "
-                 "sensed facet tilts (docs/control.md)"),
-    "regularisation": Field(Quantity("dimensionless", 0), DEFAULT_REGULARISATION,
-                            "optical law: Tikhonov parameter over the largest singular value "
-                            "of the tilt sensitivity"),
-    "sensitivity_every": Field(Integer(minimum=0), 0,
-                               "optical law: cycles between recomputations of the tilt "
-                               "sensitivity (0: once, at the first cycle)"),
+    "law": Field(Choice(*CONTROL_LAWS), CONTROL_LAWS[0], "control law (docs/control.md)"),
 })
 
 PRIMARY = Table("orbit.primary", {
