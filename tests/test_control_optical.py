@@ -110,6 +110,14 @@ def test_optical_law_focuses_a_small_dish_and_conserves_gas():
     spot = np.array([s[k] for _, s in rec._samples["ray_spot_rms"]])
     print("face-centre spot at f (m) per cycle", spot)
     assert spot[-1] < 0.1 * spot[0]
+    # rays sampled over each flat facet cannot beat the facets' own size (structure.optics):
+    # at least the flat-sheet value w sqrt((s^2 - 1)/(6 s^2)) of the smallest top face
+    from missions.output.optics import FACET_SAMPLES as s
+    from structure.faces import face_vector_areas
+    x = rec._samples["node_position"][-1][1]
+    w = np.sqrt(np.linalg.norm(face_vector_areas(x, sim.top_faces), axis=1).min())
+    sampled = rec._samples["sampled_ray_spot_rms"][-1][1][k]
+    assert sampled >= w * np.sqrt((s * s - 1) / (6 * s * s)) > 10 * spot[-1]
     gas = np.array([s for _, s in rec._samples["cell_gas_mass"]])
     assert np.all(gas > 0.0)
     np.testing.assert_allclose(gas.sum(axis=1), gas[0].sum(), rtol=1e-13)

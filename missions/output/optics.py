@@ -6,8 +6,11 @@ Two spreads, never mixed (see :mod:`structure.optics`):
 - ``normal_*`` — where the lines along the top cells' face normals cross planes
   at distance ``d`` along +z from the dish centre: the thesis's measure
   (Fig. 3-38, 4-14, 4-20);
-- ``ray_*`` — where light arriving along −z, reflected by the faces, crosses
-  those planes: the physical focal spot.
+- ``ray_*`` — where light arriving along −z, reflected at the face centres,
+  crosses those planes: the physical focal spot of face-centre rays;
+- ``sampled_ray_*`` — the same for rays from :data:`FACET_SAMPLES`² points over each
+  (flat) face: the spot a flat-faceted mirror really makes, never smaller than its
+  facets (see :mod:`structure.optics`).
 
 The dish centre (origin) is :func:`structure.control.dish_centre` of the top
 face centres (the central cell's face for an odd array).  Usage on a dataset::
@@ -22,12 +25,15 @@ import sys
 import numpy as np
 
 from structure import optics
-from structure.faces import face_centres, face_normals
+from structure.faces import face_centres, face_corners, face_normals
 from structure.errors import InvalidInput
 from structure.control import dish_centre
 
 #: Largest face tilt [rad] below which the surface counts as flat (no finite focus).
 FLAT = 1e-9
+
+#: Samples per facet side of the facet-sampled ray spot (25 rays per face).
+FACET_SAMPLES = 5
 
 #: Planes per spot-against-distance curve.
 FOCUS_PLANES = 61
@@ -47,12 +53,16 @@ def top_surface_optics(x: np.ndarray, top_face_nodes: np.ndarray, distances) -> 
     the axis on the planes ``distances`` (k,) [m]; ``normal_best_focus_distance``,
     ``normal_best_focus_rms``, ``ray_best_focus_distance``, ``ray_best_focus_rms``
     [m] — the plane of least RMS radius (exact: the radii are affine in d) and
-    that radius; ``ray_best_focus_max`` [m], the largest ray radius there.
+    that radius; ``ray_best_focus_max`` [m], the largest ray radius there;
+    ``sampled_ray_spot_rms`` (k,), ``sampled_ray_best_focus_distance`` and
+    ``sampled_ray_best_focus_rms`` [m] — the same for the facet-sampled rays.
     """
     centres = face_centres(x, top_face_nodes)
     normals = face_normals(x, top_face_nodes, towards=(0.0, 0.0, 1.0))
     origin = dish_centre(centres)
-    out = {}
+    corners = face_corners(x, top_face_nodes)
+    out = {"sampled_ray_spot_rms": optics.facet_sampled_ray_spread(
+        corners, normals, distances, FACET_SAMPLES, origin).rms_radius}
     for kind, spread, best in (("normal", optics.normal_spread, optics.normal_best_focus),
                                ("ray", optics.ray_spread, optics.ray_best_focus)):
         s = spread(centres, normals, distances, origin)
@@ -64,10 +74,15 @@ def top_surface_optics(x: np.ndarray, top_face_nodes: np.ndarray, distances) -> 
             out[f"{kind}_best_focus_distance"], out[f"{kind}_best_focus_rms"] = f.distance, f.rms_radius
             if kind == "ray":
                 out["ray_best_focus_max"] = f.max_radius
+                s = optics.facet_sampled_ray_best_focus(corners, normals, FACET_SAMPLES, origin)
+                out["sampled_ray_best_focus_distance"] = s.distance
+                out["sampled_ray_best_focus_rms"] = s.rms_radius
         except InvalidInput:       # a flat sheet: every line parallel to the axis
             out[f"{kind}_best_focus_distance"] = out[f"{kind}_best_focus_rms"] = np.nan
             if kind == "ray":
                 out["ray_best_focus_max"] = np.nan
+                out["sampled_ray_best_focus_distance"] = np.nan
+                out["sampled_ray_best_focus_rms"] = np.nan
     return out
 
 
@@ -93,7 +108,9 @@ def main(argv=None) -> int:
         print(f"{path}: normals best focus {o['normal_best_focus_distance']:.3f} m "
               f"(RMS radius {o['normal_best_focus_rms']:.3f} m); reflected rays best focus "
               f"{o['ray_best_focus_distance']:.3f} m (RMS radius {o['ray_best_focus_rms']:.3f} m, "
-              f"max {o['ray_best_focus_max']:.3f} m)")
+              f"max {o['ray_best_focus_max']:.3f} m; face-centre rays); rays sampled over "
+              f"the facets best focus {o['sampled_ray_best_focus_distance']:.3f} m "
+              f"(RMS radius {o['sampled_ray_best_focus_rms']:.3f} m)")
     return 0
 
 

@@ -98,7 +98,7 @@ VARIABLES = {
     "normal_spot_max": Variable((_T, "focus_distance"), "m", "largest distance from the axis of "
                                 "the top-face normal lines on the focal plane"),
     "ray_spot_rms": Variable((_T, "focus_distance"), "m", "RMS distance from the axis of the "
-                             "reflected rays (light along -z) on the focal plane"),
+                             "face-centre reflected rays (light along -z) on the focal plane"),
     "ray_spot_max": Variable((_T, "focus_distance"), "m", "largest distance from the axis of the "
                              "reflected rays (light along -z) on the focal plane"),
     "normal_best_focus_distance": Variable((_T,), "m", "focal-plane distance of least RMS "
@@ -111,6 +111,13 @@ VARIABLES = {
                                    "focus"),
     "ray_best_focus_max": Variable((_T,), "m", "largest radius of the reflected rays at their "
                                    "best focus"),
+    "sampled_ray_spot_rms": Variable((_T, "focus_distance"), "m", "RMS distance from the axis "
+                                     "of the rays reflected from points sampled over each flat "
+                                     "top face, on the focal plane"),
+    "sampled_ray_best_focus_distance": Variable((_T,), "m", "focal-plane distance of least RMS "
+                                                "spread of the facet-sampled reflected rays"),
+    "sampled_ray_best_focus_rms": Variable((_T,), "m", "RMS radius of the facet-sampled "
+                                           "reflected rays at their best focus"),
     "newton_iterations": Variable((_T,), "1", "Newton iterations of the last step"),
     "wall_time": Variable((_T,), "s", "wall-clock time since the run started"),
 }
