@@ -106,7 +106,7 @@ from missions.run.simulation import static_structure_variables
 DEFAULT_PERIOD = 1.0
 
 #: Finite-difference step of the optical law's sensitivity, as a fraction of a cell's
-#: inflated gas (the tilts are linear in it to ~1e-3 at this size: docs/control.md).
+#: inflated gas (halving it changes the sensitivity by 5e-4 on a 5 x 5 x 2 dish: docs/control.md).
 FD_STEP = 1e-3
 
 #: Largest change of a transfer since the last sensitivity, as a fraction of a cell's
