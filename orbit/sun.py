@@ -8,13 +8,18 @@ folder and the built-in timescale is used (no download, ever). The position is
 geometric (no light-time or aberration correction; the two shift the direction
 by about 20″, i.e. an LEO shadow boundary by ≲ 0.1 s).
 
-Asteroid scenes: :class:`FixedSun`, a direction and distance given by the scene.
+Asteroid scenes: :class:`FixedSun`, a direction and distance given by the scene,
+or :class:`KeplerSun`, the Sun seen from a small body whose heliocentric
+osculating elements are shipped as data (``orbit/apophis_elements.toml``, from
+JPL Horizons), propagated as a two-body Kepler orbit with skyfield's
+``keplerlib`` and rotated from the ecliptic of J2000 to ICRS axes.
 
 Both expose ``position(t_s)`` with t in seconds since the scene's epoch; a
 scalar time gives a (3,) array, an array of n times an (n, 3) array.
 """
 
 import warnings
+from pathlib import Path
 
 import numpy as np
 from astropy import constants as _const
@@ -163,3 +168,63 @@ class FixedSun:
         """Sun position (m) in the orbit frame; the same at every time."""
         t = np.asarray(t_s, dtype=float)
         return np.broadcast_to(self.direction * self.distance, t.shape + (3,)).copy()
+
+
+#: Shipped heliocentric elements of 99942 Apophis (JPL Horizons; the file names its source).
+APOPHIS_ELEMENTS = Path(__file__).with_name("apophis_elements.toml")
+
+
+class KeplerSun:
+    """The Sun seen from a small body on a two-body heliocentric orbit, ICRS axes, metres.
+
+    ``position(t)`` = −r(t), with r the body's heliocentric position propagated by
+    Kepler's equation from the osculating elements in ``elements_file`` (a TOML
+    file: ``epoch_tdb_jd``, ``eccentricity``, ``semimajor_axis_au``,
+    ``inclination_deg``, ``ascending_node_deg``, ``argument_of_perihelion_deg``,
+    ``mean_anomaly_deg``, ``gm_au3_d2``; ecliptic and equinox J2000), evaluated
+    with skyfield's Kepler orbits (``skyfield.keplerlib``, which also rotates the
+    ecliptic to ICRS).  Times are SI seconds after the scene's epoch (UTC ISO).
+    The Sun's light time (~8 min) is ignored, like :class:`SunEphemeris`.
+    """
+
+    def __init__(self, epoch_iso_utc, elements_file=APOPHIS_ELEMENTS):
+        import tomllib
+
+        from skyfield.data.spice import inertial_frames
+        from skyfield.keplerlib import _KeplerOrbit
+
+        epoch = parse_epoch(epoch_iso_utc)
+        try:
+            el = tomllib.loads(Path(elements_file).read_text())
+            a, e = float(el["semimajor_axis_au"]), float(el["eccentricity"])
+            angles = [float(el[k]) for k in ("inclination_deg", "ascending_node_deg",
+                                              "argument_of_perihelion_deg", "mean_anomaly_deg")]
+            jd_el, gm = float(el["epoch_tdb_jd"]), float(el["gm_au3_d2"])
+        except (OSError, KeyError, ValueError, tomllib.TOMLDecodeError) as exc:
+            raise InvalidInput(f"orbital elements {elements_file}: {exc}") from None
+        if not (0.0 <= e < 1.0 and a > 0.0 and gm > 0.0):
+            raise InvalidInput(f"orbital elements {elements_file}: need 0 <= e < 1, a > 0, "
+                               f"gm > 0; got e={e}, a={a}, gm={gm}")
+        self.name = el.get("name", Path(elements_file).stem)
+        self._ts = _skyfield_data_loader().timescale(builtin=True)
+        km_per_au = AU / 1e3
+        self._orbit = _KeplerOrbit._from_mean_anomaly(
+            a * (1.0 - e * e), e, *angles, self._ts.tdb_jd(jd_el),
+            gm * km_per_au**3 / _SECONDS_PER_DAY**2, center=10)
+        # ecliptic J2000 -> ICRS, as skyfield's own MPC orbits do (skyfield.data.mpc)
+        self._orbit._rotation = inertial_frames["ECLIPJ2000"].T
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", ErfaWarning)
+            tt = epoch.tt
+        self._jd1, self._jd2 = float(tt.jd1), float(tt.jd2)
+
+    def heliocentric_position(self, t_s):
+        """The body's heliocentric position (m), ICRS axes, at t_s seconds after the epoch."""
+        t = np.asarray(t_s, dtype=float)
+        times = self._ts.tt_jd(self._jd1, self._jd2 + np.atleast_1d(t).ravel() / _SECONDS_PER_DAY)
+        pos = np.asarray(self._orbit.at(times).position.m).T
+        return pos.reshape(t.shape + (3,))
+
+    def position(self, t_s):
+        """Sun position (m) relative to the body, ICRS axes, at t_s seconds after the epoch."""
+        return -self.heliocentric_position(t_s)

@@ -81,3 +81,48 @@ def test_fixed_sun():
     assert sun.position(np.zeros(4)).shape == (4, 3)
     with pytest.raises(InvalidInput):
         FixedSun([0.0, 0.0, 0.0])
+
+
+def test_kepler_sun_matches_horizons_at_the_elements_epoch():
+    """Apophis's shipped elements (JPL Horizons, JPL#218) propagated by skyfield's Kepler
+    orbit: at their epoch 2021-01-01.00 TDB (= 2021-01-01T00:00:00 UTC - 69.184 s: TT - UTC
+    = 32.184 s + 37 leap seconds; TDB - TT < 2 ms) the heliocentric position equals the
+    ICRF cartesian one in the same Horizons record to its printed digits (1e-15 au);
+    tolerance 1e-9 au = 150 m, the 2 ms TDB - TT times 30 km/s."""
+    from orbit.sun import KeplerSun
+
+    sun = KeplerSun("2021-01-01T00:00:00")
+    r = sun.heliocentric_position(-69.184) / AU
+    np.testing.assert_allclose(r, [-4.098530837957945e-01, 9.070198867765817e-01,
+                                   3.267919471926086e-01], atol=1e-9)
+    np.testing.assert_allclose(sun.position(-69.184), -r * AU, rtol=1e-15)
+
+
+def test_kepler_sun_elements_are_consistent_with_horizons_mean_motion():
+    """Kepler's third law n = sqrt(GM/a^3) with the shipped a and GM gives the mean motion
+    Horizons lists in the same record, N = 1.112370442 deg/d (to its 10 digits), and the
+    body returns to the same heliocentric position after one period 2 pi / n."""
+    import tomllib
+
+    from orbit.sun import APOPHIS_ELEMENTS, KeplerSun
+
+    el = tomllib.loads(APOPHIS_ELEMENTS.read_text())
+    n = np.degrees(np.sqrt(el["gm_au3_d2"] / el["semimajor_axis_au"] ** 3))
+    assert n == pytest.approx(1.112370442, abs=1e-9)
+    sun = KeplerSun("2029-04-13T00:00:00")
+    period_s = 360.0 / n * 86400.0
+    p0, p1 = sun.position(0.0), sun.position(period_s)
+    assert np.linalg.norm(p1 - p0) < 1e-9 * np.linalg.norm(p0)
+    # a heliocentric distance within the orbit's perihelion and aphelion, q = 0.7458 au,
+    # Q = 1.0992 au (Horizons QR, ADIST)
+    assert 0.7458 * AU < np.linalg.norm(p0) < 1.0992 * AU
+
+
+def test_kepler_sun_rejects_bad_elements(tmp_path):
+    from orbit.errors import InvalidInput
+    from orbit.sun import KeplerSun
+
+    bad = tmp_path / "bad.toml"
+    bad.write_text("eccentricity = 1.5\n")
+    with pytest.raises(InvalidInput, match="bad.toml"):
+        KeplerSun("2029-04-13T00:00:00", bad)
