@@ -173,6 +173,10 @@ class FixedSun:
 #: Shipped heliocentric elements of 99942 Apophis (JPL Horizons; the file names its source).
 APOPHIS_ELEMENTS = Path(__file__).with_name("apophis_elements.toml")
 
+#: Primaries whose Sun an ephemeris gives: the Earth (DE421, :class:`SunEphemeris`) and
+#: the bodies with shipped elements (:class:`KeplerSun`), by body name.
+EPHEMERIS_PRIMARIES = {"earth": None, "apophis": APOPHIS_ELEMENTS}
+
 
 class KeplerSun:
     """The Sun seen from a small body on a two-body heliocentric orbit, ICRS axes, metres.

@@ -313,8 +313,8 @@ class Controllability:
         return self.unreachable @ (self.unreachable.T @ r)
 
     def step(self, r, regularisation: float = DEFAULT_REGULARISATION) -> np.ndarray:
-        """The Tikhonov step δu (c,) = argmin ‖J δu + r‖² + (ρ σ₁)² ‖δu‖² (module docstring),
-        within the numerical range of J (singular values beyond :attr:`rank` take no step)."""
+        """The Tikhonov step δu (c,) = argmin ‖J δu + r‖² + (ρ σ₁)² ‖δu‖² (module
+        docstring), within the numerical range of J (singular values beyond :attr:`rank` take no step)."""
         rho = float(regularisation)
         if not rho >= 0.0:
             raise InvalidInput(f"regularisation must be >= 0, got {regularisation}")

@@ -101,7 +101,7 @@ def test_optical_law_focuses_a_small_dish_and_conserves_gas():
     """5 x 5 x 2 dish, f = 1.2 m, 4 cycles of the optical law: the face-centre ray spot on
     the plane at f shrinks more than tenfold; the gas of the dish is conserved to round-off
     and no cell holds less than none."""
-    scene = _small_dish("control.cycles=4", "scene.duration=4 s", "control.law=optical_least_squares")
+    scene = _small_dish("control.cycles=4", "scene.duration=4 s")
     sim = ControlSimulation(scene)
     rec = Recorder()
     sim.run(rec)

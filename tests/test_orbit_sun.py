@@ -126,3 +126,33 @@ def test_kepler_sun_rejects_bad_elements(tmp_path):
     bad.write_text("eccentricity = 1.5\n")
     with pytest.raises(InvalidInput, match="bad.toml"):
         KeplerSun("2029-04-13T00:00:00", bad)
+
+
+def test_apophis_flyby_physical_turns_the_flyby_into_the_sun_from_apophis_orbit():
+    """The scene's start is apophis_flyby's turned to the Kepler Sun: 172.5 m behind the
+    asteroid on the shadow side, 200 m before the Sun line, moving at 0.1 m/s across it,
+    the lattice z axis pointing away from the Sun (to the 1e-6 rounding of the scene's
+    numbers); its SRP pressure is the solar constant's at the Sun distance, P = S/c (1 au/d)^2
+    (Kopp & Lean 2011), 4.48e-6 N/m2 at 1.0068 au."""
+    from missions.run.orbit_scene import initial_attitude, initial_com_state, primary_body, \
+        sun_model
+    from missions.scenario.loading import load_scene
+    from orbit.srp import solar_pressure
+    from orbit.sun import KeplerSun
+
+    scene = load_scene("apophis_flyby_physical")
+    sun = sun_model(scene)
+    assert isinstance(sun, KeplerSun)
+    assert scene.effects["srp"]["pressure"] is None and scene.effects["srp"]["specular"] == 1
+    p = sun.position(0.0)
+    d = np.linalg.norm(p)
+    s = p / d
+    r0, v0 = initial_com_state(scene.orbit, primary_body(scene.orbit))
+    assert r0 @ s == pytest.approx(-172.5, abs=1e-3)
+    assert np.linalg.norm(r0 - (r0 @ s) * s) == pytest.approx(200.0, abs=1e-3)
+    assert v0 @ s == pytest.approx(0.0, abs=1e-6) and np.linalg.norm(v0) == pytest.approx(0.1)
+    Q0, _ = initial_attitude(scene.orbit, r0, v0)
+    assert Q0[:, 2] @ s == pytest.approx(-1.0, abs=1e-9)
+    assert d / AU == pytest.approx(1.0068, abs=1e-4)
+    assert solar_pressure(d) == pytest.approx(1361.0 / 299_792_458.0 / (d / AU) ** 2, rel=1e-12)
+    assert solar_pressure(d) == pytest.approx(4.48e-6, rel=1e-3)

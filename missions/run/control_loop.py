@@ -70,8 +70,9 @@ the first cycle and again whenever a transfer has moved by more than
 :data:`RELINEARISE` of a cell's gas since (the tilts are nonlinear in the gas: a
 sensitivity kept from the flat sheet diverges after four cycles on
 ``paraboloid_fd066``; docs/control.md); each cycle adds the regularised
-least-squares step (ρ = :data:`structure.control.DEFAULT_REGULARISATION`) of :class:`structure.control.Controllability` to
-the transfers and clips them to the same gas limits as the PID.  The largest and
+least-squares step of :class:`structure.control.Controllability` (ρ =
+:data:`structure.control.DEFAULT_REGULARISATION`) to the transfers and clips
+them to the same gas limits as the PID.  The largest and
 smallest singular values of the last ``J`` go into the run's statistics.
 
 Dataset: one sample per cycle, at the cycle time ``n τ`` (``cycles + 1`` samples,
@@ -87,9 +88,9 @@ import time as _time
 
 import numpy as np
 
-from structure.control import DEFAULT_REGULARISATION, Controllability, VelocityPID, control_error, dish_centre, \
-    error_percent_of_initial_range, finite_difference_sensitivity, paraboloid_target, \
-    sphere_target, tilt_residual
+from structure.control import DEFAULT_REGULARISATION, Controllability, VelocityPID, \
+    control_error, dish_centre, error_percent_of_initial_range, finite_difference_sensitivity, \
+    paraboloid_target, sphere_target, tilt_residual
 from structure.faces import face_centres, face_normals
 from structure.optics import ideal_facet_normals
 from structure.integrators import GeneralizedAlpha
@@ -106,7 +107,8 @@ from missions.run.simulation import static_structure_variables
 DEFAULT_PERIOD = 1.0
 
 #: Finite-difference step of the optical law's sensitivity, as a fraction of a cell's
-#: inflated gas (halving it changes the sensitivity by 5e-4 on a 5 x 5 x 2 dish: docs/control.md).
+#: inflated gas (halving it changes the sensitivity by 5e-4 on a 5 x 5 x 2 dish;
+#: docs/control.md).
 FD_STEP = 1e-3
 
 #: Largest change of a transfer since the last sensitivity, as a fraction of a cell's

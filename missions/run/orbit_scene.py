@@ -9,7 +9,7 @@ import numpy as np
 from orbit.bodies import body_named, spherical_body
 from orbit.frames import rsw_basis
 from orbit.propagator import circular_velocity
-from orbit.sun import FixedSun, SunEphemeris
+from orbit.sun import EPHEMERIS_PRIMARIES, FixedSun, KeplerSun, SunEphemeris
 from structure.rotations import exp_so3
 
 from missions.scenario.errors import ScenarioError
@@ -68,10 +68,13 @@ def default_coupling_step(scene) -> float:
 
 
 def sun_model(scene):
-    """The Sun of ``[orbit] sun``: DE421 from the scene epoch, or a fixed direction."""
+    """The Sun of ``[orbit] sun`` from the scene epoch: ``"ephemeris"`` is DE421 for the
+    Earth and the shipped Kepler orbit of a small body (:data:`orbit.sun.EPHEMERIS_PRIMARIES`);
+    a table is a fixed direction and distance."""
     sun = scene.orbit["sun"]
     if sun == "ephemeris":
-        return SunEphemeris(scene.epoch)
+        elements = EPHEMERIS_PRIMARIES[scene.orbit["primary"]]
+        return SunEphemeris(scene.epoch) if elements is None else KeplerSun(scene.epoch, elements)
     return FixedSun(sun["direction"], sun["distance"])
 
 

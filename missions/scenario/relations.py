@@ -10,6 +10,7 @@ new sections and leaves its input as validation built it.
 
 import math
 
+from orbit.sun import EPHEMERIS_PRIMARIES
 from structure.cells import gas_mass_for_volume
 
 from missions.scenario.errors import ScenarioError
@@ -158,10 +159,10 @@ def derive_orbit(orbit, file):
     elif orbit["inclination"] is None:
         out["inclination"] = 0.0
     sun = orbit["sun"]
-    if sun == "ephemeris" and orbit["primary"] != "earth":
-        raise ScenarioError(file, ("orbit", "sun"), "the DE421 ephemeris gives the Sun for "
-                            "primary = 'earth' only; give sun = {direction = [x, y, z], "
-                            "distance = \"1 au\"}")
+    if sun == "ephemeris" and orbit["primary"] not in EPHEMERIS_PRIMARIES:
+        raise ScenarioError(file, ("orbit", "sun"), "an ephemeris gives the Sun for primary = "
+                            f"{' or '.join(map(repr, EPHEMERIS_PRIMARIES))} only; give sun = "
+                            "{direction = [x, y, z], distance = \"1 au\"}")
     if isinstance(sun, dict):
         norm = math.sqrt(sum(x * x for x in sun["direction"]))
         if norm == 0:

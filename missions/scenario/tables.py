@@ -304,7 +304,7 @@ ORBIT = Table("orbit", {
                              "rotation vector of the initial lattice about its own axes after "
                              "the attitude alignment, e.g. [0, 0, \"2 deg\"]"),
     "sun": Field(Either(Choice("ephemeris"), SUN), "ephemeris",
-                 "the Sun from the DE421 ephemeris (Earth only) or a fixed direction and distance"),
+                 "the Sun from the primary's ephemeris (earth: DE421; apophis: Kepler) or fixed"),
 })
 
 SRP = Table("effects.srp", {
