@@ -307,7 +307,7 @@ class ControlSimulation:
             on_progress(t * self.scene.duration / (cycles * self.period))
             if n == cycles:
                 break
-            u = self._act(t, state, e) if self.law == "pid" else self._act_optical(t, state)
+            u = self._act(t, e) if self.law == "pid" else self._act_optical(t, state)
             self.cycles_done += 1
             state = self._settle(t + self.period, state)
 
@@ -316,8 +316,9 @@ class ControlSimulation:
         m = np.asarray(self.structure.gas.mass(t))
         return -m[self.top], m[self.below]
 
-    def _act(self, t: float, state, e: np.ndarray) -> np.ndarray:
-        """PID update on the curvature signal [m] at ``t``; the limited action [kg]."""
+    def _act(self, t: float, e: np.ndarray) -> np.ndarray:
+        """PID update on the curvature signal of the height errors ``e`` [m] at ``t``; the
+        limited action [kg]."""
         low, high = self._limits(t)
         u = np.clip(self.pid.update(self.neighbours @ e) / self.sensitivity, low, high)
         self.pid.u = u * self.sensitivity
