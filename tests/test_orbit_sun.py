@@ -81,3 +81,78 @@ def test_fixed_sun():
     assert sun.position(np.zeros(4)).shape == (4, 3)
     with pytest.raises(InvalidInput):
         FixedSun([0.0, 0.0, 0.0])
+
+
+def test_kepler_sun_matches_horizons_at_the_elements_epoch():
+    """Apophis's shipped elements (JPL Horizons, JPL#218) propagated by skyfield's Kepler
+    orbit: at their epoch 2021-01-01.00 TDB (= 2021-01-01T00:00:00 UTC - 69.184 s: TT - UTC
+    = 32.184 s + 37 leap seconds; TDB - TT < 2 ms) the heliocentric position equals the
+    ICRF cartesian one in the same Horizons record to its printed digits (1e-15 au);
+    tolerance 1e-9 au = 150 m, the 2 ms TDB - TT times 30 km/s."""
+    from orbit.sun import KeplerSun
+
+    sun = KeplerSun("2021-01-01T00:00:00")
+    r = sun.heliocentric_position(-69.184) / AU
+    np.testing.assert_allclose(r, [-4.098530837957945e-01, 9.070198867765817e-01,
+                                   3.267919471926086e-01], atol=1e-9)
+    np.testing.assert_allclose(sun.position(-69.184), -r * AU, rtol=1e-15)
+
+
+def test_kepler_sun_elements_are_consistent_with_horizons_mean_motion():
+    """Kepler's third law n = sqrt(GM/a^3) with the shipped a and GM gives the mean motion
+    Horizons lists in the same record, N = 1.112370442 deg/d (to its 10 digits), and the
+    body returns to the same heliocentric position after one period 2 pi / n."""
+    import tomllib
+
+    from orbit.sun import APOPHIS_ELEMENTS, KeplerSun
+
+    el = tomllib.loads(APOPHIS_ELEMENTS.read_text())
+    n = np.degrees(np.sqrt(el["gm_au3_d2"] / el["semimajor_axis_au"] ** 3))
+    assert n == pytest.approx(1.112370442, abs=1e-9)
+    sun = KeplerSun("2029-04-13T00:00:00")
+    period_s = 360.0 / n * 86400.0
+    p0, p1 = sun.position(0.0), sun.position(period_s)
+    assert np.linalg.norm(p1 - p0) < 1e-9 * np.linalg.norm(p0)
+    # a heliocentric distance within the orbit's perihelion and aphelion, q = 0.7458 au,
+    # Q = 1.0992 au (Horizons QR, ADIST)
+    assert 0.7458 * AU < np.linalg.norm(p0) < 1.0992 * AU
+
+
+def test_kepler_sun_rejects_bad_elements(tmp_path):
+    from orbit.errors import InvalidInput
+    from orbit.sun import KeplerSun
+
+    bad = tmp_path / "bad.toml"
+    bad.write_text("eccentricity = 1.5\n")
+    with pytest.raises(InvalidInput, match="bad.toml"):
+        KeplerSun("2029-04-13T00:00:00", bad)
+
+
+def test_apophis_flyby_physical_turns_the_flyby_into_the_sun_from_apophis_orbit():
+    """The scene's start is apophis_flyby's turned to the Kepler Sun: 172.5 m behind the
+    asteroid on the shadow side, 200 m before the Sun line, moving at 0.1 m/s across it,
+    the lattice z axis pointing away from the Sun (to the 1e-6 rounding of the scene's
+    numbers); its SRP pressure is the solar constant's at the Sun distance, P = S/c (1 au/d)^2
+    (Kopp & Lean 2011), 4.48e-6 N/m2 at 1.0068 au."""
+    from missions.run.orbit_scene import initial_attitude, initial_com_state, primary_body, \
+        sun_model
+    from missions.scenario.loading import load_scene
+    from orbit.srp import solar_pressure
+    from orbit.sun import KeplerSun
+
+    scene = load_scene("apophis_flyby_physical")
+    sun = sun_model(scene)
+    assert isinstance(sun, KeplerSun)
+    assert scene.effects["srp"]["pressure"] is None and scene.effects["srp"]["specular"] == 1
+    p = sun.position(0.0)
+    d = np.linalg.norm(p)
+    s = p / d
+    r0, v0 = initial_com_state(scene.orbit, primary_body(scene.orbit))
+    assert r0 @ s == pytest.approx(-172.5, abs=1e-3)
+    assert np.linalg.norm(r0 - (r0 @ s) * s) == pytest.approx(200.0, abs=1e-3)
+    assert v0 @ s == pytest.approx(0.0, abs=1e-6) and np.linalg.norm(v0) == pytest.approx(0.1)
+    Q0, _ = initial_attitude(scene.orbit, r0, v0)
+    assert Q0[:, 2] @ s == pytest.approx(-1.0, abs=1e-9)
+    assert d / AU == pytest.approx(1.0068, abs=1e-4)
+    assert solar_pressure(d) == pytest.approx(1361.0 / 299_792_458.0 / (d / AU) ** 2, rel=1e-12)
+    assert solar_pressure(d) == pytest.approx(4.48e-6, rel=1e-3)

@@ -98,7 +98,7 @@ VARIABLES = {
     "normal_spot_max": Variable((_T, "focus_distance"), "m", "largest distance from the axis of "
                                 "the top-face normal lines on the focal plane"),
     "ray_spot_rms": Variable((_T, "focus_distance"), "m", "RMS distance from the axis of the "
-                             "reflected rays (light along -z) on the focal plane"),
+                             "face-centre reflected rays (light along -z) on the focal plane"),
     "ray_spot_max": Variable((_T, "focus_distance"), "m", "largest distance from the axis of the "
                              "reflected rays (light along -z) on the focal plane"),
     "normal_best_focus_distance": Variable((_T,), "m", "focal-plane distance of least RMS "
@@ -111,6 +111,13 @@ VARIABLES = {
                                    "focus"),
     "ray_best_focus_max": Variable((_T,), "m", "largest radius of the reflected rays at their "
                                    "best focus"),
+    "sampled_ray_spot_rms": Variable((_T, "focus_distance"), "m", "RMS distance from the axis "
+                                     "of the rays reflected from points sampled over each flat "
+                                     "top face, on the focal plane"),
+    "sampled_ray_best_focus_distance": Variable((_T,), "m", "focal-plane distance of least RMS "
+                                                "spread of the facet-sampled reflected rays"),
+    "sampled_ray_best_focus_rms": Variable((_T,), "m", "RMS radius of the facet-sampled "
+                                           "reflected rays at their best focus"),
     "newton_iterations": Variable((_T,), "1", "Newton iterations of the last step"),
     "wall_time": Variable((_T,), "s", "wall-clock time since the run started"),
 }
@@ -154,9 +161,13 @@ VARIABLES.update({
     "cell_count": Variable(("cell_count",), "1", "cells along the strip"),
     "cell_size": Variable(("cell_size",), "m", "initial cell size (edge length)"),
     "fold_angle": Variable(("cell_count", "strain"), "rad", "fold angle of the strip "
-                           "(total turning of its mid-surface), simulated"),
+                           "(rotation between its end faces), simulated"),
     "fold_angle_estimate": Variable(("cell_count", "strain"), "rad", "fold angle of the "
-                                    "strip, plane-section estimate N (eps_top - eps_bottom)/2"),
+                                    "strip, pin-jointed plane-section estimate "
+                                    "N (eps_top - eps_bottom)/2"),
+    "fold_angle_rigid_estimate": Variable(("cell_count", "strain"), "rad", "fold angle of "
+                                          "the strip, rigid-joint plane-section estimate "
+                                          "N (eps_top - eps_bottom)/2 / (1 + 2 I/(A L^2))"),
     "fold_height": Variable(("cell_count", "strain"), "m", "height of a 180 degree fold of "
                             "the strip's curvature (2 arc length / fold angle), simulated"),
     "fold_height_estimate": Variable(("cell_count", "strain"), "m", "height of a 180 degree "

@@ -58,6 +58,23 @@ generalised-α (faithful: the gas step excites vibrations that the next
 measurement sees).  The loop starts from the inflated flat sheet settled
 statically.  Without ``period`` (static settling only) τ = :data:`DEFAULT_PERIOD`.
 
+The optical law (``law = "optical_least_squares"``)
+--------------------------------------------------
+Sun sensors on the top faces measure their normals; the residual is their tilt
+from the normals that send the face-centre rays through the focus (the
+paraboloid's f, or R/2 for a sphere, above the dish centre;
+:func:`structure.control.tilt_residual`).  The sensitivity ``J = ∂r/∂u`` is taken
+by forward differences through the static solver (one solve per top cell, a
+transfer of :data:`FD_STEP` of a cell's gas, from the current equilibrium), at
+the first cycle and again whenever a transfer has moved by more than
+:data:`RELINEARISE` of a cell's gas since (the tilts are nonlinear in the gas: a
+sensitivity kept from the flat sheet diverges after four cycles on
+``paraboloid_fd066``; docs/control.md); each cycle adds the regularised
+least-squares step of :class:`structure.control.Controllability` (ρ =
+:data:`structure.control.DEFAULT_REGULARISATION`) to the transfers and clips
+them to the same gas limits as the PID.  The largest and
+smallest singular values of the last ``J`` go into the run's statistics.
+
 Dataset: one sample per cycle, at the cycle time ``n τ`` (``cycles + 1`` samples,
 the last after the last action): ``control_error`` and ``control_action``
 (per cell; NaN error for cells that are not top cells), the error as a
@@ -71,8 +88,11 @@ import time as _time
 
 import numpy as np
 
-from structure.control import VelocityPID, control_error, dish_centre, \
-    error_percent_of_initial_range, paraboloid_target, sphere_target
+from structure.control import DEFAULT_REGULARISATION, Controllability, VelocityPID, \
+    control_error, dish_centre, error_percent_of_initial_range, finite_difference_sensitivity, \
+    paraboloid_target, sphere_target, tilt_residual
+from structure.faces import face_centres, face_normals
+from structure.optics import ideal_facet_normals
 from structure.integrators import GeneralizedAlpha
 from structure.errors import IntegrationFailed
 from structure.static import solve_static
@@ -85,6 +105,15 @@ from missions.run.simulation import static_structure_variables
 #: plant has no time scale; 1 s makes the thesis's ``Ki = 0.5``, ``Kd = 0.1`` (integral and
 #: derivative times in s) the ratios τ/Ti = 2, Td/τ = 0.1.
 DEFAULT_PERIOD = 1.0
+
+#: Finite-difference step of the optical law's sensitivity, as a fraction of a cell's
+#: inflated gas (halving it changes the sensitivity by 5e-4 on a 5 x 5 x 2 dish;
+#: docs/control.md).
+FD_STEP = 1e-3
+
+#: Largest change of a transfer since the last sensitivity, as a fraction of a cell's
+#: inflated gas, beyond which the optical law recomputes the sensitivity.
+RELINEARISE = 0.02
 
 #: Newton tolerance of each static settle: corrections below 1e-7 of the largest edge
 #: (0.03 µm on 30 cm cells), far below the millimetre errors the loop resolves.
@@ -102,6 +131,12 @@ def nominal_normal_focus(control: dict) -> float:
     """Where the target's normals meet [m]: the sphere's centre R, or 2f for a paraboloid
     (its paraxial normals cross the axis at 2f)."""
     return control["radius"] if control["target"] == "sphere" else 2.0 * control["focal_length"]
+
+
+def optical_focus_height(control: dict) -> float:
+    """Height [m] of the focus above the dish centre that the optical law aims the
+    face-centre rays at: the paraboloid's f, or the paraxial focus R/2 of a sphere."""
+    return control["radius"] / 2.0 if control["target"] == "sphere" else control["focal_length"]
 
 
 def neighbour_difference_matrix(nx: int, ny: int) -> np.ndarray:
@@ -136,13 +171,20 @@ class ControlSimulation:
         self.period = c["period"] if c["period"] is not None else DEFAULT_PERIOD
         self.settle = c["settle"]
         g = c["gains"]
+        self.law = c["law"]
         self.pid = VelocityPID(g["kp"], g["ki"], g["kd"], self.period, self.top.size)
+        self.focus_height = optical_focus_height(c)
+        self.controllability = None
+        self.u = np.zeros(self.top.size)
+        self._u_linear = self.u
+        self.linearisations = 0
         self.neighbours = neighbour_difference_matrix(nx, ny)
         inflated = float(np.max(scene.structure["inflated_gas_mass"]))
         #: Plane-section sensitivity g = 2 L / (3 m₀) [m kg⁻¹] of the curvature signal.
         self.sensitivity = 2.0 * lattice.edge_length / (3.0 * inflated)
         self.distances = focus_distances(2.0 * nominal_normal_focus(c))
         self.static_iterations = 0
+        self.cycles_done = 0
         self._before = None
         self.integrator = None
         self.e0 = None
@@ -155,9 +197,12 @@ class ControlSimulation:
     def solver_settings(self) -> dict:
         c = self.control
         out = {"integrator": "static" if self.settle == "static" else "generalized-alpha",
-               "control": "velocity PID on the local curvature error", "settle": self.settle,
+               "control": ("velocity PID on the local curvature error" if self.law == "pid"
+                           else "regularised least squares on the sensed facet tilts"),
+               "law": self.law, "settle": self.settle,
                "period_s": self.period, "cycles": c["cycles"], "gains": dict(c["gains"]),
                "sensitivity_m_per_kg": self.sensitivity,
+               "regularisation": DEFAULT_REGULARISATION, "relinearise": RELINEARISE,
                "formulation": self.structure.model.formulation}
         if self.settle == "dynamic":
             s = alpha_settings(self.scene)
@@ -166,7 +211,12 @@ class ControlSimulation:
         return out
 
     def statistics(self) -> dict:
-        out = {"cycles": self.pid.steps, "static_newton_iterations": self.static_iterations}
+        out = {"cycles": self.cycles_done, "static_newton_iterations": self.static_iterations}
+        if self.controllability is not None:
+            s = self.controllability.singular_values
+            out.update(sensitivities=self.linearisations,
+                       tilt_singular_value_max_rad_per_kg=float(s[0]),
+                       tilt_singular_value_min_rad_per_kg=float(s[-1]))
         if self.integrator is not None:
             st = self.integrator.stats
             out.update(steps=st.steps, rejected_steps=st.rejected,
@@ -178,6 +228,26 @@ class ControlSimulation:
         """Height errors e (top cells,) [m] of node positions ``x``."""
         centres = self.structure.cells.top_face_centres(x)
         return control_error(centres, dish_centre(centres), self.target)
+
+    def tilts(self, x: np.ndarray) -> np.ndarray:
+        """Tilt residual (2 × top cells,) [rad] of the top faces at node positions ``x``."""
+        centres = face_centres(x, self.top_faces)
+        normals = face_normals(x, self.top_faces, towards=(0.0, 0.0, 1.0))
+        focus = dish_centre(centres) + np.array([0.0, 0.0, self.focus_height])
+        return tilt_residual(normals, ideal_facet_normals(centres, focus))
+
+    def tilt_sensitivity(self, t: float, state, u: np.ndarray) -> np.ndarray:
+        """∂(tilt residual)/∂u (2c, c) [rad kg⁻¹] at the equilibrium ``state`` with transfers
+        ``u``, by forward differences through the static solver; ``u`` is re-applied after."""
+        self._before = self.structure.model.sections(t)     # the sections in equilibrium
+
+        def response(v):
+            self.apply(v)
+            return self.tilts(self._static(t, state).x)
+        m0 = float(np.max(self.scene.structure["inflated_gas_mass"]))
+        J = finite_difference_sensitivity(response, u, FD_STEP * m0)
+        self.apply(u)
+        return J
 
     def _static(self, t, state):
         """Equilibrium at ``t`` from ``state``; when Newton does not converge in one step
@@ -236,18 +306,38 @@ class ControlSimulation:
             on_progress(t * self.scene.duration / (cycles * self.period))
             if n == cycles:
                 break
-            u = self._act(t, self.neighbours @ e)
+            u = self._act(t, e) if self.law == "pid" else self._act_optical(t, state)
+            self.cycles_done += 1
             state = self._settle(t + self.period, state)
 
-    def _act(self, t: float, signal: np.ndarray) -> np.ndarray:
-        """PID update on the curvature signal [m] at ``t``; the limited action [kg]."""
+    def _limits(self, t: float):
+        """Transfers [kg] that drain neither the top cell nor the one below it."""
         m = np.asarray(self.structure.gas.mass(t))
-        low, high = -m[self.top], m[self.below]
-        u = np.clip(self.pid.update(signal) / self.sensitivity, low, high)
+        return -m[self.top], m[self.below]
+
+    def _act(self, t: float, e: np.ndarray) -> np.ndarray:
+        """PID update on the curvature signal of the height errors ``e`` [m] at ``t``; the
+        limited action [kg]."""
+        low, high = self._limits(t)
+        u = np.clip(self.pid.update(self.neighbours @ e) / self.sensitivity, low, high)
         self.pid.u = u * self.sensitivity
         self._before = self.structure.model.sections(t)     # the sections in equilibrium
         self.apply(u)
         return u
+
+    def _act_optical(self, t: float, state) -> np.ndarray:
+        """Regularised least-squares step on the tilt residual; the limited action [kg]."""
+        m0 = float(np.max(self.scene.structure["inflated_gas_mass"]))
+        if self.controllability is None or np.abs(self.u - self._u_linear).max() > RELINEARISE * m0:
+            self.controllability = Controllability.of(self.tilt_sensitivity(t, state, self.u))
+            self._u_linear = self.u.copy()
+            self.linearisations += 1
+        low, high = self._limits(t)
+        step = self.controllability.step(self.tilts(state.x), DEFAULT_REGULARISATION)
+        self.u = np.clip(self.u + step, low, high)
+        self._before = self.structure.model.sections(t)
+        self.apply(self.u)
+        return self.u
 
     def _settle(self, t_next: float, state):
         if self.settle == "static":

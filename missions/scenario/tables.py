@@ -16,6 +16,7 @@ from orbit.bodies import BODY_NAMES
 from orbit.shadow import MODELS as SHADOW_MODELS
 from orbit.srp import SOLAR_PRESSURE_1AU
 from structure.cellular import CellArray
+from structure.control import CONTROL_LAWS
 from structure.cells import AIR_GAS_CONSTANT, DEFAULT_RIGID_FACTOR, KINDS as CELL_KINDS, CellDesign
 from structure.gas import PROFILES, Inflation
 from structure.integrators import AlphaSettings
@@ -271,6 +272,7 @@ CONTROL = Table("control", {
     "cycles": Field(Integer(minimum=1), REQUIRED, "number of control cycles"),
     "settle": Field(Choice("static", "dynamic"), "static",
                     "settle each cycle by a static solve, or by running the dynamics for a period"),
+    "law": Field(Choice(*CONTROL_LAWS), CONTROL_LAWS[0], "control law (docs/control.md)"),
 })
 
 PRIMARY = Table("orbit.primary", {
@@ -302,7 +304,7 @@ ORBIT = Table("orbit", {
                              "rotation vector of the initial lattice about its own axes after "
                              "the attitude alignment, e.g. [0, 0, \"2 deg\"]"),
     "sun": Field(Either(Choice("ephemeris"), SUN), "ephemeris",
-                 "the Sun from the DE421 ephemeris (Earth only) or a fixed direction and distance"),
+                 "the Sun from the primary's ephemeris (earth: DE421; apophis: Kepler) or fixed"),
 })
 
 SRP = Table("effects.srp", {
