@@ -8,11 +8,13 @@ is replaced by the child's.  Every key remembers the file it came from (its
 """
 
 import copy
+import os
 import tomllib
 from importlib import resources
 from pathlib import Path
 
 from missions.scenario.errors import ScenarioError
+from missions.scenario.limits import MAX_FILE_BYTES, MAX_NESTING, check_nesting
 
 BUILTIN_PACKAGE = "scenarios"
 
@@ -53,14 +55,40 @@ def locate(reference, base_dir):
     return path, str(path)
 
 
-def _read(path, label):
+def _decode(raw, label):
+    """The UTF-8 text of a scenario's bytes; one line naming the byte and its line if not UTF-8."""
     try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as error:
+        line = raw[:error.start].count(b"\n") + 1
+        raise ScenarioError(label, (), f"not UTF-8 text (TOML files must be UTF-8): byte "
+                            f"0x{raw[error.start]:02x} on line {line}; save the file as "
+                            f"UTF-8") from None
+
+
+def _read(path, label):
+    """The TOML content of scenario file ``path``, within :mod:`missions.scenario.limits`."""
+    try:
+        size = os.path.getsize(path)
+        if size > MAX_FILE_BYTES:
+            raise ScenarioError(label, (), f"the file is {size:,} bytes; a scenario is at most "
+                                f"{MAX_FILE_BYTES:,} bytes (it is copied into every dataset)")
         with open(path, "rb") as handle:
-            return tomllib.load(handle)
-    except tomllib.TOMLDecodeError as error:
-        raise ScenarioError(label, (), f"not valid TOML: {error}") from None
+            text = _decode(handle.read(), label)
     except OSError as error:
         raise ScenarioError(label, (), f"cannot read the file: {error.strerror}") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise ScenarioError(label, (), f"not valid TOML: {error}") from None
+    except RecursionError:
+        raise ScenarioError(label, (), f"tables and arrays nested more than {MAX_NESTING} "
+                            f"deep (a scenario needs at most 4)") from None
+    if not data:
+        raise ScenarioError(label, (), "the file is empty (no keys, only blanks or comments); "
+                            "a scene needs at least [scene] duration and [structure], or extends")
+    check_nesting(data, label)
+    return data
 
 
 def mark_provenance(provenance, prefix, value, label):

@@ -5,8 +5,15 @@ import tomllib
 
 from missions.scenario.errors import ScenarioError
 from missions.scenario.files import mark_provenance
+from missions.scenario.limits import MAX_NESTING, check_nesting
 from missions.scenario.toml_writer import BARE_KEY
 
+
+
+def override_label(text, width=72):
+    """``"--set KEY=VALUE"``, the value cut to ``width`` characters, as errors name an override."""
+    shown = text if len(text) <= width else text[:width] + f"... ({len(text)} characters)"
+    return f"--set {shown}"
 
 
 def parse_override(text):
@@ -16,7 +23,7 @@ def parse_override(text):
     ``"text"``) and, if it is not one, taken as a string (``0.05 s``).
     Numeric key parts index arrays (``schedule.0.start``).
     """
-    label = f"--set {text}"
+    label = override_label(text)
     key, sep, value = text.partition("=")
     key = key.strip()
     if not sep or not key:
@@ -30,11 +37,14 @@ def parse_override(text):
         parsed = tomllib.loads(f"v = {value}")["v"]
     except tomllib.TOMLDecodeError:
         parsed = value
+    except RecursionError:
+        raise ScenarioError(label, (), f"the value nests arrays more than {MAX_NESTING} deep") from None
+    check_nesting(parsed, label)
     return tuple(int(p) if p.isdigit() else p for p in parts), parsed
 
 
 def apply_override(data, provenance, text):
-    label = f"--set {text}"
+    label = override_label(text)
     parts, value = parse_override(text)
     node = data
     for depth, part in enumerate(parts[:-1]):
@@ -47,6 +57,8 @@ def apply_override(data, provenance, text):
             continue
         if not isinstance(node, dict):
             raise ScenarioError(label, here, f"cannot set a key inside {node!r}")
+        if part not in node:
+            provenance[here] = label      # the override creates this table: errors in it are its
         child = node.setdefault(part, {})
         if not isinstance(child, (dict, list)):
             raise ScenarioError(label, here, f"is {child!r}, not a table")

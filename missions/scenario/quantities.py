@@ -33,6 +33,29 @@ KINDS = {
 }
 
 
+#: Largest magnitude (SI) a quantity of each kind may have, with the reason: a value beyond
+#: it is a typing or unit mistake (``cell_radius = "15 parsec"``), never a scene.
+#: Kinds not listed (dimensionless) are bounded only by the fields that use them.
+MAGNITUDE_LIMITS = {
+    "length": (1e14, "670 au, beyond the planets the DE421 ephemeris covers"),
+    "area": (1e12, "a 1000 km square"),
+    "mass": (1e31, "five solar masses: the heaviest primary is the Sun"),
+    "time": (5e9, "158 years, the span of the DE421 ephemeris (1900-2053)"),
+    "speed": (299792458.0, "the speed of light"),
+    "acceleration": (1e6, "100,000 g"),
+    "force": (1e9, "a billion newtons, 30 times a Saturn V"),
+    "impulse": (1e9, "a billion newton seconds"),
+    "pressure": (1e12, "1 TPa, above the Young's modulus of diamond"),
+    "density": (1e5, "4 times osmium, the densest element"),
+    "temperature": (1e5, "hotter than any star's surface"),
+    "temperature_difference": (1e5, "as temperature"),
+    "specific_gas_constant": (1e5, "24 times hydrogen's 4124 J/(kg K)"),
+    "rate": (1e12, "a terahertz"),
+    "thermal_expansion": (1e-2, "100 times any solid's"),
+    "angle": (1e3, "160 turns"),
+}
+
+
 def si_unit_label(kind):
     """The SI unit of ``kind`` as written in the docs (``"1"`` for dimensionless)."""
     return KINDS[kind][0] or "1"
@@ -81,9 +104,17 @@ def parse_quantity(value, kind, *, file="<value>", field=()):
     if isinstance(value, str):
         si = _parse_string(value, kind, file, field)
     else:
-        si = float(value)
+        try:
+            si = float(value)
+        except OverflowError:
+            si = math.inf
     if not math.isfinite(si):
         raise ScenarioError(file, field, f"{_expected(kind)}; found {value!r}, which is not finite")
+    limit = MAGNITUDE_LIMITS.get(kind)
+    if limit is not None and abs(si) > limit[0]:
+        raise ScenarioError(file, field, f"{_expected(kind)} of magnitude at most "
+                            f"{limit[0]:g} {KINDS[kind][0]} ({limit[1]}); found {value!r}"
+                            f"{'' if isinstance(value, (int, float)) else f' = {si:g} {KINDS[kind][0]}'}")
     return si
 
 

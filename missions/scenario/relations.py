@@ -13,6 +13,7 @@ import math
 from structure.cells import gas_mass_for_volume
 
 from missions.scenario.errors import ScenarioError
+from missions.scenario.limits import check_lattice
 from missions.scenario.selections import selection_weights
 
 
@@ -21,6 +22,7 @@ def derive_structure(structure, file):
     ``beam_area``, ``inflated_gas_mass`` (kg, Eq. 3-1 at ``cell_radius``) and
     ``cell_kinds`` (one name per cell) filled in."""
     shape = structure["cells"]
+    check_lattice(shape, file, ("structure", "cells"))
     nx, ny, nz = shape
     material = dict(structure["material"])
     given = [k for k in ("shear_modulus", "poisson_ratio") if material[k] is not None]

@@ -1,0 +1,83 @@
+"""Bounds on what a scenario may ask for, each with its reason (docs/scenario_format.md,
+"Limits").  A file or lattice beyond them is refused with one line before any
+work is spent on it.
+
+* :data:`MAX_FILE_BYTES` — a scenario is read whole and copied whole into every
+  dataset (``scenario_toml``); the built-in scenes are 1–3 kB.
+* :data:`MAX_NESTING` — the deepest table/array nesting a scenario needs is 4
+  (``structure.kinds[0].cells.center``); Python's TOML parser recurses once
+  per level and fails at about 1,000.
+* :data:`BYTES_PER_DOF` — the memory a run needs per degree of freedom
+  (6 per node, ``6 (nx+1)(ny+1)(nz+1)`` for a lattice of ``nx × ny × nz``
+  cells): the sparse tangent matrix and its LU factors, the integrator's state
+  vectors and the recorder's samples.  A lattice is refused when
+  ``BYTES_PER_DOF × DOF`` exceeds the memory available on this machine.
+"""
+
+import os
+
+from missions.scenario.errors import ScenarioError
+
+#: Largest scenario file read, bytes.
+MAX_FILE_BYTES = 1_000_000
+#: Deepest nesting of tables and arrays in a scenario (or a ``--set`` value).
+MAX_NESTING = 16
+#: Estimated peak memory of a run per degree of freedom, bytes.  Measured (peak RSS
+#: of a 0.5 s ``inflate_sheet`` run above the loaded scene, imports included): 50 kB/DOF
+#: at 10 × 10 × 2 cells (2,178 DOF), 16 kB/DOF at 30 × 30 × 2 (17,298 DOF), 11 kB/DOF
+#: between the two; 50 kB leaves room for the LU fill-in, which grows faster than
+#: linearly with the lattice.
+BYTES_PER_DOF = 50_000
+#: Degrees of freedom of a node (3 translations, 3 rotations).
+DOF_PER_NODE = 6
+
+
+def available_memory():
+    """Physical memory available now, bytes (``None`` where the OS does not say)."""
+    try:
+        return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        return None
+
+
+def lattice_dof(shape):
+    """Degrees of freedom of a lattice of ``shape = (nx, ny, nz)`` cells: 6 (nx+1)(ny+1)(nz+1)."""
+    nx, ny, nz = shape
+    return DOF_PER_NODE * (nx + 1) * (ny + 1) * (nz + 1)
+
+
+def check_lattice(shape, file, parts, memory=None):
+    """Refuse a lattice whose estimated memory (:data:`BYTES_PER_DOF` per DOF)
+    exceeds ``memory`` (default: :func:`available_memory`)."""
+    memory = available_memory() if memory is None else memory
+    if memory is None:
+        return
+    dof = lattice_dof(shape)
+    need = BYTES_PER_DOF * dof
+    if need > memory:
+        raise ScenarioError(file, parts, f"a lattice of {shape[0]} x {shape[1]} x {shape[2]} "
+                            f"cells has {dof:.3g} degrees of freedom and needs about "
+                            f"{need / 1e9:.3g} GB ({BYTES_PER_DOF // 1000} kB per degree of "
+                            f"freedom); this machine has {memory / 1e9:.3g} GB available")
+
+
+def nesting_depth(value):
+    """Depth of nested tables/arrays in ``value`` (0 for a scalar), without recursion."""
+    deepest, stack = 0, [(value, 0)]
+    while stack:
+        item, depth = stack.pop()
+        if isinstance(item, dict):
+            item = list(item.values())
+        elif not isinstance(item, list):
+            continue
+        deepest = max(deepest, depth + 1)
+        if depth + 1 <= MAX_NESTING:
+            stack.extend((child, depth + 1) for child in item)
+    return deepest
+
+
+def check_nesting(value, file, parts=()):
+    """Refuse tables/arrays nested deeper than :data:`MAX_NESTING`."""
+    if nesting_depth(value) > MAX_NESTING:
+        raise ScenarioError(file, parts, f"tables and arrays nested more than {MAX_NESTING} "
+                            f"deep (a scenario needs at most 4)")
