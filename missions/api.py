@@ -5,13 +5,18 @@ ends early (a rupture, a failed step, a collision): what ran is never lost.
 
 from __future__ import annotations
 
+import errno
 import importlib
+import os
+import tempfile
 from dataclasses import dataclass
+from pathlib import Path
 
 from orbit.errors import OrbitError
 from structure.errors import StructureError
 
 from missions.output.dataset import Recorder
+from missions.scenario.errors import ScenarioError
 from missions.run.progress import progress
 
 
@@ -58,13 +63,43 @@ def build_simulation(scene):
     return StructureSimulation(scene)
 
 
+def check_output_path(output_path, scene):
+    """Refuse, before any computing, a dataset path that cannot be written.
+
+    A :class:`ScenarioError` naming ``output_path``: a directory, one of the
+    scene's own files (it would be overwritten with netCDF), a folder that does
+    not exist, or one this user cannot write to.
+    """
+    path = Path(output_path)
+    if path.is_dir():
+        raise ScenarioError(path, (), "is a directory; give the dataset a file name such as "
+                            f"{path / (scene.name + '.nc')}")
+    own = {Path(s).resolve() for s in (scene.path, *scene.sources) if not str(s).startswith("--")}
+    if path.resolve() in own:
+        raise ScenarioError(path, (), "is the scenario file itself; the dataset would overwrite "
+                            "it (give a .nc path)")
+    folder = path.resolve().parent
+    if not folder.is_dir():
+        raise ScenarioError(path, (), f"the folder {folder} does not exist")
+    try:                                  # a real write: also a read-only file system
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+        if path.exists() and not os.access(path, os.W_OK):
+            raise PermissionError(errno.EACCES, "permission denied")
+    except OSError as error:
+        raise ScenarioError(path, (), f"cannot write in {folder}: "
+                            f"{error.strerror or error}") from None
+
+
 def run_scene(scene, output_path, quiet=False) -> RunResult:
     """Run ``scene`` and write its dataset to ``output_path``.
 
-    Physically impossible requests and failed steps (:class:`StructureError`,
+    The path is checked first (:func:`check_output_path`).  Physically
+    impossible requests and failed steps (:class:`StructureError`,
     :class:`OrbitError`) end the run early: the dataset holds every sample
     computed so far and ``complete = "false: <reason>"``.
     """
+    check_output_path(output_path, scene)
     recorder = Recorder()
     settings, sim = {}, None
     complete, reason = True, None

@@ -65,11 +65,25 @@ def _cmd_check(args):
     return EXIT_OK
 
 
+def _default_output(scene):
+    """``NAME.nc`` in the working folder; a scene name that would steer it elsewhere is refused."""
+    from pathlib import Path
+
+    from missions.scenario.errors import ScenarioError
+
+    name = f"{scene.name}.nc"
+    if Path(name).name != name or scene.name in (".", ".."):
+        raise ScenarioError(scene.path, ("scene", "name"), f"expected a name without folders "
+                            f"(the default dataset is NAME.nc in the working folder); found "
+                            f"{scene.name!r} (give -o PATH to write elsewhere)")
+    return name
+
+
 def _cmd_run(args):
     from missions.scenario.loading import load_scene
 
     scene = load_scene(args.scene, args.overrides)
-    output = args.output or scene.output["path"] or f"{scene.name}.nc"
+    output = args.output or scene.output["path"] or _default_output(scene)
 
     from missions.api import run_scene
     from orbit.errors import OrbitError

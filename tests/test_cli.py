@@ -1,5 +1,6 @@
 """The ``missions`` command line: exit codes, one-line errors, list/show/check/doctor."""
 
+import os
 import subprocess
 import sys
 import tomllib
@@ -143,3 +144,50 @@ def test_progress_bar_only_on_a_terminal_and_not_quiet(tty, quiet, drawn):
             bar.update_to(t)
     assert ("/10 s simulated" in stream.text) == drawn
     assert bool(stream.text) == drawn
+
+
+def _unwritable_outputs(tmp_path):
+    """(id, -o argument or None, extra --set) of dataset paths that cannot be written."""
+    return [("missing-folder", tmp_path / "no" / "such" / "out.nc", ()),
+            ("directory", tmp_path, ()),
+            ("scenario-itself", tmp_path / "base.toml", ()),
+            ("read-only-folder", Path("/proc/out.nc"), ()),
+            ("name-escapes", None, ("scene.name=../../x",))]
+
+
+@pytest.mark.parametrize("case", range(5), ids=[c[0] for c in _unwritable_outputs(Path("."))])
+def test_run_refuses_an_unwritable_output_before_computing(tmp_path, case):
+    # Each of these used to compute the whole run and then print a traceback (or overwrite
+    # the scenario with netCDF).  Now: exit 2, one line naming the path, nothing written.
+    name, output, overrides = _unwritable_outputs(tmp_path)[case]
+    if name == "read-only-folder" and not Path("/proc/self").exists():
+        pytest.skip("needs Linux /proc as a folder no one can write to")
+    path = tmp_path / "base.toml"
+    path.write_text(BASE)
+    args = ["run", path, "--quiet", *(a for o in overrides for a in ("--set", o))]
+    if output is not None:
+        args += ["-o", output]
+    root = str(Path(__file__).resolve().parents[1])
+    result = subprocess.run([*MISSIONS, *map(str, args)], capture_output=True, text=True,
+                            cwd=tmp_path, timeout=120,
+                            env={**os.environ, "PYTHONPATH": root})
+    assert result.returncode == 2, result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1 and "Traceback" not in result.stderr
+    assert path.read_text() == BASE
+    assert not list(tmp_path.rglob("*.nc"))
+
+
+def test_run_scene_checks_the_path_before_building(tmp_path, monkeypatch):
+    from missions import api
+    from missions.scenario.errors import ScenarioError
+    from missions.scenario.loading import load_scene
+
+    path = tmp_path / "base.toml"
+    path.write_text(BASE)
+
+    def build(scene):
+        raise AssertionError("built the simulation before checking the output path")
+
+    monkeypatch.setattr(api, "build_simulation", build)
+    with pytest.raises(ScenarioError, match="does not exist"):
+        api.run_scene(load_scene(path), tmp_path / "missing" / "out.nc", quiet=True)
