@@ -17,7 +17,7 @@ from structure.errors import StructureError
 
 from missions.output.dataset import Recorder
 from missions.scenario.errors import ScenarioError
-from missions.run.progress import progress
+from missions.run.progress import Interrupted, interruptible, progress
 
 
 @dataclass
@@ -28,6 +28,7 @@ class RunResult:
     complete: bool
     reason: str | None = None
     statistics: dict | None = None
+    interrupted: bool = False
 
 
 #: Studies a scene can run instead of a single time history: ``[analysis] kind`` →
@@ -97,23 +98,33 @@ def run_scene(scene, output_path, quiet=False) -> RunResult:
     The path is checked first (:func:`check_output_path`).  Physically
     impossible requests and failed steps (:class:`StructureError`,
     :class:`OrbitError`) end the run early: the dataset holds every sample
-    computed so far and ``complete = "false: <reason>"``.
+    computed so far and ``complete = "false: <reason>"``.  So does SIGINT
+    (Ctrl-C) or SIGTERM, with ``complete = "false: interrupted at t = … s"``
+    (the last sample) and ``RunResult.interrupted`` set.
     """
     check_output_path(output_path, scene)
     recorder = Recorder()
     settings, sim = {}, None
-    complete, reason = True, None
+    complete, reason, interrupted = True, None, False
     try:
-        sim = build_simulation(scene)
-        for name, array in sim.static_variables().items():
-            recorder.add_static(name, array)
-        settings = sim.solver_settings()
-        with progress(scene.duration, quiet) as bar:
-            sim.run(recorder, bar.update_to)
+        with interruptible() as guard:
+            sim = build_simulation(scene)
+            for name, array in sim.static_variables().items():
+                recorder.add_static(name, array)
+            settings = sim.solver_settings()
+            with progress(scene.duration, quiet) as bar:
+                def on_progress(t):
+                    guard.check()
+                    bar.update_to(t)
+                sim.run(recorder, on_progress)
     except (StructureError, OrbitError) as error:
         complete, reason = False, str(error)
+    except (Interrupted, KeyboardInterrupt):
+        times = recorder.times
+        complete, interrupted = False, True
+        reason = f"interrupted at t = {times[-1]:g} s" if times.size else "interrupted at the start"
     stats = sim.statistics() if sim is not None else None
     if stats:
         settings = {**settings, "statistics": stats}
     recorder.write(output_path, scene, settings, complete=complete, reason=reason)
-    return RunResult(str(output_path), complete, reason, stats)
+    return RunResult(str(output_path), complete, reason, stats, interrupted)

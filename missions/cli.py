@@ -17,6 +17,8 @@ import sys
 from missions import __version__
 
 EXIT_OK, EXIT_RUN_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+#: Exit code of a run stopped by Ctrl-C or SIGTERM (128 + SIGINT, the shell's convention).
+EXIT_INTERRUPTED = 130
 
 #: Distributions ``missions doctor`` reports (import name, distribution name).
 DOCTOR_PACKAGES = (("numpy", "numpy"), ("scipy", "scipy"), ("rebound", "rebound"),
@@ -94,6 +96,9 @@ def _cmd_run(args):
     except (StructureError, OrbitError) as error:
         _error(f"run of {scene.name!r} failed: {error} (partial dataset: {output})")
         return EXIT_RUN_FAILED
+    if result.interrupted:
+        _error(f"run of {scene.name!r} {result.reason} (partial dataset: {result.path})")
+        return EXIT_INTERRUPTED
     if not result.complete:
         _error(f"run of {scene.name!r} ended early: {result.reason} "
                f"(partial dataset: {result.path})")
@@ -273,7 +278,7 @@ def main(argv=None):
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         _error("interrupted")
-        return 130
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -75,3 +75,29 @@ def test_a_bad_field_names_file_field_and_expectation(tmp_path):
     assert done.returncode == 2
     line = done.stderr.strip()
     assert str(path) in line and "structure.wall_thickness_typo" in line and "\n" not in line
+
+
+@pytest.mark.parametrize("scene, overrides, signal_name", [
+    # REBOUND installs its own SIGINT handler while it integrates the orbit: the run
+    # used to ignore Ctrl-C and go to the end.
+    ("apophis_flyby", (), "SIGINT"),
+    # A structure-only run used to print "interrupted" and write nothing.
+    ("inflate_sheet", ("scene.duration=1e5 s", "solver.adaptive=false"), "SIGTERM"),
+], ids=["orbit-sigint", "structure-sigterm"])
+def test_a_signal_writes_the_partial_dataset_and_exits_130(tmp_path, scene, overrides,
+                                                          signal_name):
+    import signal
+    import time
+
+    out = tmp_path / "stopped.nc"
+    args = [sys.executable, "-m", "missions.cli", "run", scene, "-o", str(out), "--quiet",
+            *(a for o in overrides for a in ("--set", o))]
+    process = subprocess.Popen(args, stderr=subprocess.PIPE, text=True)
+    time.sleep(8)                      # let it import and compute some samples (not asserted)
+    process.send_signal(getattr(signal, signal_name))
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130, stderr
+    assert "interrupted at t = " in stderr and len(stderr.strip().splitlines()) == 1
+    ds = xr.open_dataset(out, decode_times=False)
+    assert ds.attrs["complete"] == f"false: interrupted at t = {ds.time.values[-1]:g} s"
+    assert ds.sizes["time"] >= 1

@@ -1,8 +1,12 @@
 """Progress of a run on stderr: a tqdm bar in simulated seconds, shown only when
-stderr is a terminal and the user did not ask for ``--quiet``."""
+stderr is a terminal and the user did not ask for ``--quiet``; and its
+interruption: Ctrl-C (SIGINT) or SIGTERM stop the run between two steps so that
+what was computed is written (docs/faults.md)."""
 
 import contextlib
+import signal
 import sys
+import threading
 
 
 class _Silent:
@@ -49,3 +53,75 @@ def progress(total_seconds, quiet=False, stream=None):
               bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} s simulated [{elapsed}<{remaining}]",
               leave=False) as bar:
         yield _Bar(bar)
+
+
+class Interrupted(Exception):
+    """The run was stopped by a signal (SIGINT from Ctrl-C, or SIGTERM)."""
+
+    def __init__(self, name):
+        super().__init__(name)
+        self.signal_name = name
+
+
+#: The signals that stop a run, keeping what was computed.
+STOP_SIGNALS = ("SIGINT", "SIGTERM")
+
+
+def _rebound_sigint_count():
+    """REBOUND's own Ctrl-C counter (``reb_sigint``), if REBOUND is loaded; else None.
+
+    REBOUND replaces the SIGINT handler while it integrates and counts the
+    signals itself: a Ctrl-C during an orbit step lands there, not in Python.
+    """
+    rebound = sys.modules.get("rebound")
+    if rebound is None:
+        return None
+    import ctypes
+
+    try:
+        return ctypes.c_int.in_dll(rebound.clibrebound, "reb_sigint")
+    except (AttributeError, ValueError):
+        return None
+
+
+class _Guard:
+    """Raises :class:`Interrupted` on the stop signals; :meth:`check` between stops."""
+
+    def __init__(self, handler):
+        self._handler = handler
+
+    def check(self):
+        """Re-assert the handler (REBOUND replaces it) and raise if REBOUND caught a Ctrl-C."""
+        counter = _rebound_sigint_count()
+        if counter is not None and counter.value > 0:
+            counter.value = 0
+            raise Interrupted("SIGINT")
+        signal.signal(signal.SIGINT, self._handler)
+
+
+class _Unguarded:
+    def check(self):
+        """Off the main thread signals cannot be handled: nothing to do."""
+
+
+@contextlib.contextmanager
+def interruptible():
+    """Context manager: inside it SIGINT and SIGTERM raise :class:`Interrupted`;
+    the previous handlers come back on exit.  Yields an object whose
+    ``check()`` the run calls between stops."""
+    if threading.current_thread() is not threading.main_thread():
+        yield _Unguarded()
+        return
+
+    def handler(signum, frame):
+        raise Interrupted(signal.Signals(signum).name)
+
+    numbers = [getattr(signal, name) for name in STOP_SIGNALS if hasattr(signal, name)]
+    previous = {number: signal.getsignal(number) for number in numbers}
+    for number in numbers:
+        signal.signal(number, handler)
+    try:
+        yield _Guard(handler)
+    finally:
+        for number, old in previous.items():
+            signal.signal(number, old if old is not None else signal.SIG_DFL)
