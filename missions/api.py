@@ -18,6 +18,7 @@ from structure.errors import StructureError
 from missions.output.dataset import Recorder
 from missions.scenario.errors import ScenarioError
 from missions.run.progress import Interrupted, interruptible, progress
+from missions.run.simulation import rupture_variables
 
 
 @dataclass
@@ -29,6 +30,8 @@ class RunResult:
     reason: str | None = None
     statistics: dict | None = None
     interrupted: bool = False
+    #: Rupture events of a run that went on past them: (t in s, [cell ids]) each.
+    ruptures: tuple = ()
 
 
 #: Studies a scene can run instead of a single time history: ``[analysis] kind`` →
@@ -124,7 +127,13 @@ def run_scene(scene, output_path, quiet=False) -> RunResult:
         complete, interrupted = False, True
         reason = f"interrupted at t = {times[-1]:g} s" if times.size else "interrupted at the start"
     stats = sim.statistics() if sim is not None else None
+    ruptures = ()
+    structure = getattr(sim, "structure", None)
+    if structure is not None:
+        for name, array in rupture_variables(structure.cells).items():
+            recorder.add_static(name, array)
+        ruptures = tuple(structure.cells.ruptures)
     if stats:
         settings = {**settings, "statistics": stats}
     recorder.write(output_path, scene, settings, complete=complete, reason=reason)
-    return RunResult(str(output_path), complete, reason, stats, interrupted)
+    return RunResult(str(output_path), complete, reason, stats, interrupted, ruptures)

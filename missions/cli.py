@@ -103,6 +103,12 @@ def _cmd_run(args):
         _error(f"run of {scene.name!r} ended early: {result.reason} "
                f"(partial dataset: {result.path})")
         return EXIT_RUN_FAILED
+    if result.ruptures:
+        first_t, first_cells = result.ruptures[0]
+        cells = sorted({c for _, ids in result.ruptures for c in ids})
+        _error(f"warning: {len(result.ruptures)} rupture event(s), first at t = {first_t:g} s "
+               f"(cells {first_cells}); cells past rupture_radius: {len(cells)}; the run went "
+               f"on (structure.stop_on_rupture = false); see rupture_* in the dataset")
     print(f"wrote {result.path}")
     return EXIT_OK
 

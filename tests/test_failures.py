@@ -101,3 +101,40 @@ def test_a_signal_writes_the_partial_dataset_and_exits_130(tmp_path, scene, over
     ds = xr.open_dataset(out, decode_times=False)
     assert ds.attrs["complete"] == f"false: interrupted at t = {ds.time.values[-1]:g} s"
     assert ds.sizes["time"] >= 1
+
+
+def rupture_scene(tmp_path, structure_extra=""):
+    """The 2 x 2 x 2 sheet inflated to 6 × its gas mass (radius 27.3 cm > r_max = 25 cm),
+    ``stop_on_rupture`` left at its default unless ``structure_extra`` sets it."""
+    path = tmp_path / "burst.toml"
+    path.write_text(silicone_scene(
+        "burst", "4 s", (2, 2, 2), output_interval="0.25 s",
+        structure=f'rupture_radius = "25 cm"\n{structure_extra}',
+        rest='[[schedule]]\nkind = "inflate"\nduration = "2 s"\namount = 6.0\n\n'
+             '[solver]\nstep = "1 ms"\n'))
+    return path
+
+
+def test_a_rupture_stops_the_run_by_default(tmp_path):
+    # It used to pass silently: exit 0, complete = "true".
+    out = tmp_path / "burst.nc"
+    done = missions("run", str(rupture_scene(tmp_path)), "-o", str(out), "--quiet")
+    assert done.returncode == 1 and "cell rupture" in done.stderr
+    assert xr.open_dataset(out, decode_times=False).attrs["complete"].startswith(
+        "false: cell rupture")
+
+
+def test_a_rupture_the_scene_accepts_is_recorded_and_reported(tmp_path):
+    # All 8 cells get the same gas: a free sphere would pass r_max = 25 cm at
+    # t = (25/15)^3 / 6 × 2 s = 1.54 s of the linear ramp; the lattice cell's wall lags
+    # the gas (measured 1.69 s), within one output interval (0.25 s) as in the test above.
+    out = tmp_path / "burst.nc"
+    done = missions("run", str(rupture_scene(tmp_path, "stop_on_rupture = false")), "-o",
+                    str(out), "--quiet")
+    assert done.returncode == 0, done.stderr
+    assert "warning:" in done.stderr and "rupture event" in done.stderr
+    ds = xr.open_dataset(out, decode_times=False)
+    assert ds.attrs["complete"] == "true"
+    assert int(ds.rupture_count) == ds.sizes["rupture"] >= 1
+    assert ds.rupture_time.values[0] == pytest.approx(1.54, abs=0.25)
+    assert ds.rupture_cells.values[0].sum() == 8

@@ -51,6 +51,11 @@ VARIABLES = {
     "cell_kind": Variable(("cell",), "1", "kind of each cell (flexible, rigid, broken, "
                           "actuator)"),
     "node_mass": Variable(("node",), "kg", "translational mass of each node"),
+    # rupture events (structure.rupture_radius passed; written after the run)
+    "rupture_count": Variable((), "1", "rupture events during the run"),
+    "rupture_time": Variable(("rupture",), "s", "time of each rupture event"),
+    "rupture_cells": Variable(("rupture", "cell"), "1", "1 for each cell past rupture_radius "
+                              "at the event, else 0"),
     # structure state
     "node_position": Variable((_T, "node", "xyz"), "m", "node position", frame="structure"),
     "node_velocity": Variable((_T, "node", "xyz"), "m s-1", "node velocity", frame="structure"),

@@ -80,6 +80,18 @@ def static_structure_variables(structure: Structure) -> dict:
     }
 
 
+def rupture_variables(cells) -> dict:
+    """The rupture events a :class:`structure.cellular.CellArray` recorded, as dataset
+    variables: ``rupture_count``, ``rupture_time`` (s) and ``rupture_cells`` (event × cell)."""
+    events = cells.ruptures
+    flags = np.zeros((len(events), cells.lattice.n_cells), dtype=np.int8)
+    for row, (_, ids) in enumerate(events):
+        flags[row, ids] = 1
+    return {"rupture_count": np.array(len(events)),
+            "rupture_time": np.array([t for t, _ in events], dtype=float),
+            "rupture_cells": flags}
+
+
 class StructureSimulation:
     """Run a scene's structure in time with generalised-α (SPEC §6), recording samples."""
 

@@ -15,7 +15,6 @@ import inspect
 from orbit.bodies import BODY_NAMES
 from orbit.shadow import MODELS as SHADOW_MODELS
 from orbit.srp import SOLAR_PRESSURE_1AU
-from structure.cellular import CellArray
 from structure.cells import AIR_GAS_CONSTANT, DEFAULT_RIGID_FACTOR, KINDS as CELL_KINDS, CellDesign
 from structure.gas import PROFILES, Inflation
 from structure.integrators import AlphaSettings
@@ -131,7 +130,8 @@ STRUCTURE = Table("structure", {
                           "Rayleigh stiffness factor β"),
     "rupture_radius": Field(Quantity("length", 0, exclusive=True), CellDesign.rupture_radius,
                             "inner radius r_max above which a cell ruptures"),
-    "stop_on_rupture": Field(Boolean(), _default(CellArray, "stop_on_rupture"), "end the run (incomplete) at a rupture"),
+    "stop_on_rupture": Field(Boolean(), True, "end the run (incomplete) at a "
+                             "rupture; false: record the events, warn and go on"),
     "held_nodes": Field(Either(Choice("none", "bottom_face", "top_face"), IntList(minimum=0)),
                         "none", "nodes with all six DOF fixed: none, the nodes of the -z or +z "
                         "face, or a list of node ids"),
