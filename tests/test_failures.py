@@ -138,3 +138,22 @@ def test_a_rupture_the_scene_accepts_is_recorded_and_reported(tmp_path):
     assert int(ds.rupture_count) == ds.sizes["rupture"] >= 1
     assert ds.rupture_time.values[0] == pytest.approx(1.54, abs=0.25)
     assert ds.rupture_cells.values[0].sum() == 8
+
+
+def test_a_fixed_step_run_keeps_its_last_sample(tmp_path):
+    # 30 s at a fixed 5 ms step, sampled every 0.1 s: the round-off of 6000 steps left
+    # the integrator at 30 s - O(1e-11) s, and the dataset ended at 29.9 s with
+    # complete = "true".  Now 301 samples, 0.1 s apart, the last at 30 s.
+    from scenes import BASE
+
+    path = tmp_path / "base.toml"
+    path.write_text(BASE)
+    out = tmp_path / "fixed.nc"
+    done = missions("run", str(path), "-o", str(out), "--quiet", "--set", "scene.duration=30 s",
+                    "--set", "solver.step=5 ms", "--set", "solver.adaptive=false",
+                    "--set", "scene.output_interval=0.1 s")
+    assert done.returncode == 0, done.stderr
+    ds = xr.open_dataset(out, decode_times=False)
+    assert ds.attrs["complete"] == "true"
+    assert ds.sizes["time"] == 301 and ds.time.values[-1] == 30.0
+    assert ds.time.diff("time").values == pytest.approx(0.1, rel=1e-9)

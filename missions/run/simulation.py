@@ -17,6 +17,7 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from structure.cells import KINDS
+from structure.errors import IntegrationFailed
 from structure.integrators import GeneralizedAlpha
 from structure.lattice import SURFACES
 from structure.model import State
@@ -24,6 +25,11 @@ from structure.reference import METHODS as REFERENCE_METHODS
 from structure.reference import ReferenceIntegrator
 
 from missions.run.build import Structure, alpha_settings, build_structure
+
+
+#: Relative distance (of max(1 s, t)) within which the integrator's time counts as
+#: an output time it stopped at.
+STOP_TOLERANCE = 1e-9
 
 
 class Environment(Protocol):
@@ -177,16 +183,35 @@ class StructureSimulation:
         for t_stop in sorted(t for t in stops if 0 < t <= self.scene.duration):
             if self.environment is not None:
                 self.environment.begin_segment(ig.t, ig.state)
-            for sample in ig.advance(t_stop, outputs):
+            samples = ig.advance(t_stop, outputs)
+            for sample in samples:
                 self._record(recorder, sample.t, sample.x, sample.v,
                              (sample.kinetic_energy, sample.strain_energy,
                               sample.dissipated_energy), sample.newton_iterations)
+            if t_stop == outputs[-1] and recorder.times[-1] < t_stop:
+                self._record_stop(recorder, t_stop)
             if self.environment is not None:
                 self.environment.end_segment(ig.t, ig.state)
             for impact in self.structure.impacts:
                 if abs(impact.t - ig.t) < 1e-12:
                     self.apply_impulse(impact)
             on_progress(ig.t)
+
+    def _record_stop(self, recorder, t_stop):
+        """Record the last output time ``t_stop`` if the integrator stopped at it unsampled.
+
+        A fixed step accumulates round-off: 6000 steps of 5 ms end at 30 s - O(1e-11) s,
+        inside the integrator's end tolerance but outside its sampling window (an earlier
+        output time is then sampled by the next segment's first step; the last was
+        dropped).  The state there is the state at ``t_stop`` to
+        that round-off.  A stop the integrator did not reach is a failed run.
+        """
+        ig = self.integrator
+        if abs(ig.t - t_stop) > STOP_TOLERANCE * max(1.0, abs(t_stop)):
+            raise IntegrationFailed(ig.t, f"stopped before the output time {t_stop:g} s")
+        self._record(recorder, t_stop, ig.state.x, ig.state.v[:, :3],
+                     (ig.kinetic_energy, ig.strain_energy, ig.dissipated),
+                     getattr(ig, "last_iterations", 0))
 
     def apply_impulse(self, impact):
         """Velocity jump ``Δv = M⁻¹ J`` of an impulse ``J`` on a node (N s)."""
