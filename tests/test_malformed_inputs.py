@@ -160,6 +160,14 @@ OVERRIDES = [
      "not a table"),
     ("set-parsec", ("structure.cell_radius=15 parsec",), "--set structure.cell_radius",
      "structure.cell_radius", "at most 1e+14 m"),
+    ("set-step-1e-30", ("solver.step=1e-30 s",), "--set solver.step", "solver.step",
+     "does not advance"),
+    ("set-min-step-1e-30", ("solver.min_step=1e-30 s",), "--set solver.min_step",
+     "solver.min_step", "does not advance"),
+    # 10 s / 1e-8 s = 1e9 fixed steps > 1e8
+    ("set-step-1e9-steps", ("solver.adaptive=false", "solver.step=1e-8 s"), "--set solver.step",
+     "solver.step",
+     "1e+09 fixed steps"),
     ("set-duration-inf", ("scene.duration=1e400",), "--set scene.duration", "scene.duration",
      "not finite"),
 ]

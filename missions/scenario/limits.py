@@ -12,6 +12,8 @@ work is spent on it.
   cells): the sparse tangent matrix and its LU factors, the integrator's state
   vectors and the recorder's samples.  A lattice is refused when
   ``BYTES_PER_DOF × DOF`` exceeds the memory available on this machine.
+* :data:`MAX_FIXED_STEPS`, :data:`STEP_RESOLUTION` — a step that cannot finish
+  the scene (``step = 1e-30 s``) is refused by ``check``.
 """
 
 import os
@@ -28,6 +30,13 @@ MAX_NESTING = 16
 #: between the two; 50 kB leaves room for the LU fill-in, which grows faster than
 #: linearly with the lattice.
 BYTES_PER_DOF = 50_000
+#: Most fixed steps a run may take: at >= 1 ms of wall time per step on the smallest
+#: lattice, 1e8 steps are more than a day of computing.
+MAX_FIXED_STEPS = 1e8
+#: Smallest step as a fraction of the duration: below 4 ulp of the end time,
+#: ``t + step == t`` in float64 and the run never ends.
+STEP_RESOLUTION = 4 * 2.220446049250313e-16
+
 #: Degrees of freedom of a node (3 translations, 3 rotations).
 DOF_PER_NODE = 6
 

@@ -83,7 +83,7 @@ def validated_sections(data, file):
         "control": None if control is None else relations.check_control(control, file),
         "analysis": sections["analysis"],
         "orbit": None if orbit is None else relations.derive_orbit(orbit, file),
-        "solver": relations.check_solver(sections["solver"], file),
+        "solver": relations.check_solver(sections["solver"], meta["duration"], file),
         "output": relations.derive_output(sections["output"], meta, VARIABLES, file),
     }
     derived["effects"] = relations.derive_effects(sections["effects"], derived["orbit"],

@@ -13,7 +13,7 @@ import math
 from structure.cells import gas_mass_for_volume
 
 from missions.scenario.errors import ScenarioError
-from missions.scenario.limits import check_lattice
+from missions.scenario.limits import MAX_FIXED_STEPS, STEP_RESOLUTION, check_lattice
 from missions.scenario.selections import selection_weights
 
 
@@ -209,9 +209,20 @@ def derive_effects(effects, orbit, srp_table, drag_table, file):
     return out
 
 
-def check_solver(solver, file):
-    """``[solver]``: the step or tolerance the integrator needs, ``min_step <= max_step``."""
+def check_solver(solver, duration, file):
+    """``[solver]``: the step or tolerance the integrator needs, ``min_step <= max_step``,
+    and steps that can finish the scene's ``duration`` (:mod:`missions.scenario.limits`)."""
     integrator = solver["integrator"]
+    for key in ("step", "min_step"):
+        if solver[key] is not None and solver[key] < STEP_RESOLUTION * duration:
+            raise ScenarioError(file, ("solver", key), f"expected a step >= "
+                                f"{STEP_RESOLUTION * duration:.3g} s: near t = {duration:g} s "
+                                f"a float time does not advance by {solver[key]:g} s")
+    if not solver["adaptive"] and integrator == "generalized-alpha" and solver["step"] and \
+            duration / solver["step"] > MAX_FIXED_STEPS:
+        raise ScenarioError(file, ("solver", "step"), f"{duration / solver['step']:.3g} fixed "
+                            f"steps to cover {duration:g} s; at most {MAX_FIXED_STEPS:.0e} "
+                            f"(a larger step, or adaptive = true)")
     if solver["adaptive"]:
         if integrator != "generalized-alpha":
             raise ScenarioError(file, ("solver", "adaptive"), f"only for generalized-alpha; "
