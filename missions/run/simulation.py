@@ -118,6 +118,7 @@ class StructureSimulation:
                                                state=initial_state,
                                                breakpoints=self.structure.breakpoints)
         self._started = None
+        self._last_recorded = None
 
     # -- what the dataset gets ------------------------------------------------------------
     def static_variables(self) -> dict:
@@ -155,6 +156,7 @@ class StructureSimulation:
         if self.environment is not None:
             values.update(self.environment.sample(t, x))
         recorder.record(t, **values)
+        self._last_recorded = t
 
     # -- the run ----------------------------------------------------------------------------
     def output_times(self) -> np.ndarray:
@@ -188,7 +190,7 @@ class StructureSimulation:
                 self._record(recorder, sample.t, sample.x, sample.v,
                              (sample.kinetic_energy, sample.strain_energy,
                               sample.dissipated_energy), sample.newton_iterations)
-            if t_stop == outputs[-1] and recorder.times[-1] < t_stop:
+            if t_stop == outputs[-1] and self._last_recorded < t_stop:
                 self._record_stop(recorder, t_stop)
             if self.environment is not None:
                 self.environment.end_segment(ig.t, ig.state)
