@@ -5,14 +5,20 @@ ends early (a rupture, a failed step, a collision): what ran is never lost.
 
 from __future__ import annotations
 
+import errno
 import importlib
+import os
+import tempfile
 from dataclasses import dataclass
+from pathlib import Path
 
 from orbit.errors import OrbitError
 from structure.errors import StructureError
 
 from missions.output.dataset import Recorder
-from missions.run.progress import progress
+from missions.scenario.errors import ScenarioError
+from missions.run.progress import Interrupted, interruptible, progress
+from missions.run.simulation import rupture_variables
 
 
 @dataclass
@@ -23,6 +29,9 @@ class RunResult:
     complete: bool
     reason: str | None = None
     statistics: dict | None = None
+    interrupted: bool = False
+    #: Rupture events of a run that went on past them: (t in s, [cell ids]) each.
+    ruptures: tuple = ()
 
 
 #: Studies a scene can run instead of a single time history: ``[analysis] kind`` →
@@ -58,27 +67,73 @@ def build_simulation(scene):
     return StructureSimulation(scene)
 
 
+def check_output_path(output_path, scene):
+    """Refuse, before any computing, a dataset path that cannot be written.
+
+    A :class:`ScenarioError` naming ``output_path``: a directory, one of the
+    scene's own files (it would be overwritten with netCDF), a folder that does
+    not exist, or one this user cannot write to.
+    """
+    path = Path(output_path)
+    if path.is_dir():
+        raise ScenarioError(path, (), "is a directory; give the dataset a file name such as "
+                            f"{path / (scene.name + '.nc')}")
+    own = {Path(s).resolve() for s in (scene.path, *scene.sources) if not str(s).startswith("--")}
+    if path.resolve() in own:
+        raise ScenarioError(path, (), "is the scenario file itself; the dataset would overwrite "
+                            "it (give a .nc path)")
+    folder = path.resolve().parent
+    if not folder.is_dir():
+        raise ScenarioError(path, (), f"the folder {folder} does not exist")
+    try:                                  # a real write: also a read-only file system
+        with tempfile.TemporaryFile(dir=folder):
+            pass
+        if path.exists() and not os.access(path, os.W_OK):
+            raise PermissionError(errno.EACCES, "permission denied")
+    except OSError as error:
+        raise ScenarioError(path, (), f"cannot write in {folder}: "
+                            f"{error.strerror or error}") from None
+
+
 def run_scene(scene, output_path, quiet=False) -> RunResult:
     """Run ``scene`` and write its dataset to ``output_path``.
 
-    Physically impossible requests and failed steps (:class:`StructureError`,
+    The path is checked first (:func:`check_output_path`).  Physically
+    impossible requests and failed steps (:class:`StructureError`,
     :class:`OrbitError`) end the run early: the dataset holds every sample
-    computed so far and ``complete = "false: <reason>"``.
+    computed so far and ``complete = "false: <reason>"``.  So does SIGINT
+    (Ctrl-C) or SIGTERM, with ``complete = "false: interrupted at t = … s"``
+    (the last sample) and ``RunResult.interrupted`` set.
     """
+    check_output_path(output_path, scene)
     recorder = Recorder()
     settings, sim = {}, None
-    complete, reason = True, None
+    complete, reason, interrupted = True, None, False
     try:
-        sim = build_simulation(scene)
-        for name, array in sim.static_variables().items():
-            recorder.add_static(name, array)
-        settings = sim.solver_settings()
-        with progress(scene.duration, quiet) as bar:
-            sim.run(recorder, bar.update_to)
+        with interruptible() as guard:
+            sim = build_simulation(scene)
+            for name, array in sim.static_variables().items():
+                recorder.add_static(name, array)
+            settings = sim.solver_settings()
+            with progress(scene.duration, quiet) as bar:
+                def on_progress(t):
+                    guard.check()
+                    bar.update_to(t)
+                sim.run(recorder, on_progress)
     except (StructureError, OrbitError) as error:
         complete, reason = False, str(error)
+    except (Interrupted, KeyboardInterrupt):
+        times = recorder.times
+        complete, interrupted = False, True
+        reason = f"interrupted at t = {times[-1]:g} s" if times.size else "interrupted at the start"
     stats = sim.statistics() if sim is not None else None
+    ruptures = ()
+    structure = getattr(sim, "structure", None)
+    if structure is not None:
+        for name, array in rupture_variables(structure.cells).items():
+            recorder.add_static(name, array)
+        ruptures = tuple(structure.cells.ruptures)
     if stats:
         settings = {**settings, "statistics": stats}
     recorder.write(output_path, scene, settings, complete=complete, reason=reason)
-    return RunResult(str(output_path), complete, reason, stats)
+    return RunResult(str(output_path), complete, reason, stats, interrupted, ruptures)

@@ -17,6 +17,8 @@ import sys
 from missions import __version__
 
 EXIT_OK, EXIT_RUN_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+#: Exit code of a run stopped by Ctrl-C or SIGTERM (128 + SIGINT, the shell's convention).
+EXIT_INTERRUPTED = 130
 
 #: Distributions ``missions doctor`` reports (import name, distribution name).
 DOCTOR_PACKAGES = (("numpy", "numpy"), ("scipy", "scipy"), ("rebound", "rebound"),
@@ -65,11 +67,25 @@ def _cmd_check(args):
     return EXIT_OK
 
 
+def _default_output(scene):
+    """``NAME.nc`` in the working folder; a scene name that would steer it elsewhere is refused."""
+    from pathlib import Path
+
+    from missions.scenario.errors import ScenarioError
+
+    name = f"{scene.name}.nc"
+    if Path(name).name != name or scene.name in (".", ".."):
+        raise ScenarioError(scene.path, ("scene", "name"), f"expected a name without folders "
+                            f"(the default dataset is NAME.nc in the working folder); found "
+                            f"{scene.name!r} (give -o PATH to write elsewhere)")
+    return name
+
+
 def _cmd_run(args):
     from missions.scenario.loading import load_scene
 
     scene = load_scene(args.scene, args.overrides)
-    output = args.output or scene.output["path"] or f"{scene.name}.nc"
+    output = args.output or scene.output["path"] or _default_output(scene)
 
     from missions.api import run_scene
     from orbit.errors import OrbitError
@@ -80,10 +96,19 @@ def _cmd_run(args):
     except (StructureError, OrbitError) as error:
         _error(f"run of {scene.name!r} failed: {error} (partial dataset: {output})")
         return EXIT_RUN_FAILED
+    if result.interrupted:
+        _error(f"run of {scene.name!r} {result.reason} (partial dataset: {result.path})")
+        return EXIT_INTERRUPTED
     if not result.complete:
         _error(f"run of {scene.name!r} ended early: {result.reason} "
                f"(partial dataset: {result.path})")
         return EXIT_RUN_FAILED
+    if result.ruptures:
+        first_t, first_cells = result.ruptures[0]
+        cells = sorted({c for _, ids in result.ruptures for c in ids})
+        _error(f"warning: {len(result.ruptures)} rupture event(s), first at t = {first_t:g} s "
+               f"(cells {first_cells}); cells past rupture_radius: {len(cells)}; the run went "
+               f"on (structure.stop_on_rupture = false); see rupture_* in the dataset")
     print(f"wrote {result.path}")
     return EXIT_OK
 
@@ -259,7 +284,7 @@ def main(argv=None):
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         _error("interrupted")
-        return 130
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

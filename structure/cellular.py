@@ -87,7 +87,7 @@ class CellArray:
 
     def __init__(self, lattice: Lattice, design: CellDesign, gas_mass: Callable[[float], np.ndarray],
                  actuators: Sequence[UniaxialActuator] = (), thermal: Sequence[ThermalLoad] = (),
-                 rigid_factor: float = DEFAULT_RIGID_FACTOR, stop_on_rupture: bool = False):
+                 rigid_factor: float = DEFAULT_RIGID_FACTOR, stop_on_rupture: bool = True):
         self.lattice = lattice
         self.design = design
         self.gas_mass = gas_mass

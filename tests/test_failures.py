@@ -75,3 +75,85 @@ def test_a_bad_field_names_file_field_and_expectation(tmp_path):
     assert done.returncode == 2
     line = done.stderr.strip()
     assert str(path) in line and "structure.wall_thickness_typo" in line and "\n" not in line
+
+
+@pytest.mark.parametrize("scene, overrides, signal_name", [
+    # REBOUND installs its own SIGINT handler while it integrates the orbit: the run
+    # used to ignore Ctrl-C and go to the end.
+    ("apophis_flyby", (), "SIGINT"),
+    # A structure-only run used to print "interrupted" and write nothing.
+    ("inflate_sheet", ("scene.duration=1e5 s", "solver.adaptive=false"), "SIGTERM"),
+], ids=["orbit-sigint", "structure-sigterm"])
+def test_a_signal_writes_the_partial_dataset_and_exits_130(tmp_path, scene, overrides,
+                                                          signal_name):
+    import signal
+    import time
+
+    out = tmp_path / "stopped.nc"
+    args = [sys.executable, "-m", "missions.cli", "run", scene, "-o", str(out), "--quiet",
+            *(a for o in overrides for a in ("--set", o))]
+    process = subprocess.Popen(args, stderr=subprocess.PIPE, text=True)
+    time.sleep(8)                      # let it import and compute some samples (not asserted)
+    process.send_signal(getattr(signal, signal_name))
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 130, stderr
+    assert "interrupted at t = " in stderr and len(stderr.strip().splitlines()) == 1
+    ds = xr.open_dataset(out, decode_times=False)
+    assert ds.attrs["complete"] == f"false: interrupted at t = {ds.time.values[-1]:g} s"
+    assert ds.sizes["time"] >= 1
+
+
+def rupture_scene(tmp_path, structure_extra=""):
+    """The 2 x 2 x 2 sheet inflated to 6 × its gas mass (radius 27.3 cm > r_max = 25 cm),
+    ``stop_on_rupture`` left at its default unless ``structure_extra`` sets it."""
+    path = tmp_path / "burst.toml"
+    path.write_text(silicone_scene(
+        "burst", "4 s", (2, 2, 2), output_interval="0.25 s",
+        structure=f'rupture_radius = "25 cm"\n{structure_extra}',
+        rest='[[schedule]]\nkind = "inflate"\nduration = "2 s"\namount = 6.0\n\n'
+             '[solver]\nstep = "1 ms"\n'))
+    return path
+
+
+def test_a_rupture_stops_the_run_by_default(tmp_path):
+    # It used to pass silently: exit 0, complete = "true".
+    out = tmp_path / "burst.nc"
+    done = missions("run", str(rupture_scene(tmp_path)), "-o", str(out), "--quiet")
+    assert done.returncode == 1 and "cell rupture" in done.stderr
+    assert xr.open_dataset(out, decode_times=False).attrs["complete"].startswith(
+        "false: cell rupture")
+
+
+def test_a_rupture_the_scene_accepts_is_recorded_and_reported(tmp_path):
+    # All 8 cells get the same gas: a free sphere would pass r_max = 25 cm at
+    # t = (25/15)^3 / 6 × 2 s = 1.54 s of the linear ramp; the lattice cell's wall lags
+    # the gas (measured 1.69 s), within one output interval (0.25 s) as in the test above.
+    out = tmp_path / "burst.nc"
+    done = missions("run", str(rupture_scene(tmp_path, "stop_on_rupture = false")), "-o",
+                    str(out), "--quiet")
+    assert done.returncode == 0, done.stderr
+    assert "warning:" in done.stderr and "rupture event" in done.stderr
+    ds = xr.open_dataset(out, decode_times=False)
+    assert ds.attrs["complete"] == "true"
+    assert int(ds.rupture_count) == ds.sizes["rupture"] >= 1
+    assert ds.rupture_time.values[0] == pytest.approx(1.54, abs=0.25)
+    assert ds.rupture_cells.values[0].sum() == 8
+
+
+def test_a_fixed_step_run_keeps_its_last_sample(tmp_path):
+    # 30 s at a fixed 5 ms step, sampled every 0.1 s: the round-off of 6000 steps left
+    # the integrator at 30 s - O(1e-11) s, and the dataset ended at 29.9 s with
+    # complete = "true".  Now 301 samples, 0.1 s apart, the last at 30 s.
+    from scenes import BASE
+
+    path = tmp_path / "base.toml"
+    path.write_text(BASE)
+    out = tmp_path / "fixed.nc"
+    done = missions("run", str(path), "-o", str(out), "--quiet", "--set", "scene.duration=30 s",
+                    "--set", "solver.step=5 ms", "--set", "solver.adaptive=false",
+                    "--set", "scene.output_interval=0.1 s")
+    assert done.returncode == 0, done.stderr
+    ds = xr.open_dataset(out, decode_times=False)
+    assert ds.attrs["complete"] == "true"
+    assert ds.sizes["time"] == 301 and ds.time.values[-1] == 30.0
+    assert ds.time.diff("time").values == pytest.approx(0.1, rel=1e-9)

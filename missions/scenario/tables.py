@@ -30,8 +30,6 @@ from missions.scenario.fields import (REQUIRED, Boolean, Choice, Either, Field, 
 from missions.scenario.quantities import parse_quantity
 
 
-
-
 def _default(implementation, name):
     """The default of parameter ``name`` of ``implementation`` (a class or function)."""
     return inspect.signature(implementation).parameters[name].default
@@ -132,7 +130,8 @@ STRUCTURE = Table("structure", {
                           "Rayleigh stiffness factor β"),
     "rupture_radius": Field(Quantity("length", 0, exclusive=True), CellDesign.rupture_radius,
                             "inner radius r_max above which a cell ruptures"),
-    "stop_on_rupture": Field(Boolean(), _default(CellArray, "stop_on_rupture"), "end the run (incomplete) at a rupture"),
+    "stop_on_rupture": Field(Boolean(), _default(CellArray, "stop_on_rupture"), "end the run "
+                             "(incomplete) at a rupture; false: record the events, warn, go on"),
     "held_nodes": Field(Either(Choice("none", "bottom_face", "top_face"), IntList(minimum=0)),
                         "none", "nodes with all six DOF fixed: none, the nodes of the -z or +z "
                         "face, or a list of node ids"),
