@@ -22,7 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from missions import __version__
-from missions.output.variables import COMPONENT_LABELS, variable
+from missions.output.variables import (COMPONENT_LABELS, INDEX_DIMS, TIME_SCALE,
+                                       frame_descriptions, variable)
 
 SOURCE = f"cellular-inflatables {__version__}"
 
@@ -152,11 +153,25 @@ class Recorder:
         coords = {"time": self._variable("time", self.times)}
         coords["time"].attrs.update(units=time_units(scene.epoch), calendar="proleptic_gregorian",
                                     axis="T")
+        coords["elapsed_time"] = self._variable("elapsed_time", self.times)
         for dim, labels in COMPONENT_LABELS.items():
             if dim in dims:
                 coords[dim] = self._variable(dim, np.array(labels, dtype=object))
+        sizes = {d: n for v in data_vars.values() for d, n in zip(v.dims, v.shape)}
+        for dim in INDEX_DIMS:
+            if dim in sizes:
+                coords[dim] = self._variable(dim, np.arange(sizes[dim], dtype=np.int32))
+        if "cell_index" in data_vars:
+            coords["cell_index"] = data_vars.pop("cell_index")
         dataset = xr.Dataset(data_vars, coords=coords)
         dataset.attrs = self._attributes(scene, settings, complete, reason)
+        frames = {v.attrs["frame"] for v in dataset.variables.values() if "frame" in v.attrs}
+        primary = None if scene.orbit is None else scene.orbit["primary"]
+        primary = primary if isinstance(primary, str) or primary is None else primary["name"]
+        for name, text in frame_descriptions(primary).items():
+            if name in frames:
+                dataset.attrs[f"frame_{name}"] = text
+        dataset.attrs["time_scale"] = TIME_SCALE
         return dataset
 
     @staticmethod
@@ -207,11 +222,13 @@ class Recorder:
     def write(self, path, scene, settings=None, complete=True, reason=None):
         """Write the dataset to ``path`` (netCDF4, via a temporary file and a rename,
         so ``path`` is never left half-written). Returns the path."""
-        dataset = self.to_dataset(scene, settings, complete, reason)
+        dataset = label_variables(self.to_dataset(scene, settings, complete, reason))
         path = Path(path)
         encoding = {}
         for name, var in dataset.variables.items():
-            if name in dataset.dims or var.dtype == object:
+            if var.dtype == object:       # strings as CF character arrays
+                encoding[name] = {"_FillValue": None, "dtype": "S1"}
+            elif name in dataset.dims:
                 encoding[name] = {"_FillValue": None}
             else:
                 encoding[name] = {"zlib": True, "complevel": 4}
@@ -224,3 +241,32 @@ class Recorder:
             if temporary.exists():
                 temporary.unlink()
         return path
+
+
+def label_variables(dataset):
+    """``dataset`` with the string index coordinates of the component dimensions
+    (``xyz``, ``rsw``, ``quat``, ``ijk``) replaced by CF string-valued label
+    variables ``xyz_label`` etc. (CF-1.11 section 6.1.1: an auxiliary coordinate
+    variable of character type, named in each data variable's ``coordinates``).
+    A netCDF coordinate variable named like its dimension must be numeric in CF,
+    and checkers fail on string ones. :func:`restore_labels` undoes this."""
+    for dim in COMPONENT_LABELS:
+        if dim in dataset.coords and dataset[dim].dtype == object:
+            label = Recorder._variable(f"{dim}_label", dataset[dim].values)
+            dataset = dataset.drop_vars(dim).assign_coords({f"{dim}_label": label})
+    return dataset
+
+
+def restore_labels(dataset):
+    """The component labels of a written dataset back as index coordinates, so
+    that ``ds.node_position.sel(xyz="z")`` works (the inverse of
+    :func:`label_variables`; datasets written before the label variables pass
+    through unchanged)."""
+    for dim in COMPONENT_LABELS:
+        name = f"{dim}_label"
+        if name in dataset.variables:
+            labels = np.asarray(dataset[name].values).astype(str).astype(object)
+            attrs = {**dataset[name].attrs}
+            attrs.pop("coordinates", None)
+            dataset = dataset.drop_vars(name).assign_coords({dim: (dim, labels, attrs)})
+    return dataset

@@ -37,6 +37,18 @@ VARIABLES = {
     "rsw": Variable(("rsw",), "1", "RSW component (radial, along-track, cross-track)"),
     "quat": Variable(("quat",), "1", "quaternion component (w, x, y, z)"),
     "ijk": Variable(("ijk",), "1", "lattice index (i, j, k)"),
+    # CF string-valued label variables (CF-1.11 section 6.1) of the component dimensions, as
+    # written to files; missions.output.dataset.restore_labels makes them index coordinates again
+    "xyz_label": Variable(("xyz",), "1", "Cartesian component (x, y, z)"),
+    "rsw_label": Variable(("rsw",), "1", "RSW component (radial, along-track, cross-track)"),
+    "quat_label": Variable(("quat",), "1", "quaternion component (w, x, y, z)"),
+    "ijk_label": Variable(("ijk",), "1", "lattice index (i, j, k)"),
+    "elapsed_time": Variable((_T,), "s", "time elapsed since the scene epoch"),
+    # index coordinates of the lattice dimensions (0-based ids, as in element_nodes etc.)
+    "node": Variable(("node",), "1", "node id (0-based)"),
+    "element": Variable(("element",), "1", "beam element id (0-based)"),
+    "cell": Variable(("cell",), "1", "cell id (0-based)"),
+    "face": Variable(("face",), "1", "exterior face id (0-based)"),
     # lattice topology (static)
     "node_reference_position": Variable(("node", "xyz"), "m", "node position in the initial "
                                         "lattice", frame="structure"),
@@ -194,6 +206,39 @@ COMPONENT_LABELS = {
     "quat": ("w", "x", "y", "z"),
     "ijk": ("i", "j", "k"),
 }
+
+
+#: Dimensions that get a 0-based integer index coordinate when a dataset has them.
+INDEX_DIMS = ("node", "element", "cell", "face")
+
+
+def frame_descriptions(primary):
+    """The ``frame`` attribute values → what each frame is, for a scene whose
+    ``[orbit] primary`` is ``primary`` (a body name, or ``None`` without an orbit).
+
+    The orbit frame is the primary-centred inertial frame with ICRF axes (the
+    Sun ephemeris, :mod:`orbit.sun`, is given in these axes); for the Earth it is
+    the GCRS (IERS Conventions 2010, ch. 2).
+    """
+    if primary is None:
+        orbit = "no orbit: the structure frame is inertial"
+    elif primary == "earth":
+        orbit = "GCRS: geocentric inertial, axes of the ICRF"
+    else:
+        orbit = f"{primary}-centred inertial, axes of the ICRF"
+    return {
+        "orbit": orbit,
+        "structure": "non-rotating, origin at the structure's centre of mass, axes parallel "
+                     "to the orbit frame",
+        "rsw": "radial, along-track, cross-track axes of the reference orbit at each time",
+        "structure_body_to_orbit": "rotation from the initial lattice axes to the current "
+                                   "lattice, expressed in the orbit frame",
+    }
+
+
+#: What the time coordinate counts (written as the ``time_scale`` attribute).
+TIME_SCALE = ("SI seconds (TT-uniform) after the scene epoch; the epoch is a UTC calendar "
+              "date")
 
 
 def variable(name):
