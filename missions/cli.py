@@ -93,7 +93,7 @@ def _cmd_report(args):
 
     try:
         return report(args)
-    except OSError as error:
+    except (OSError, ValueError) as error:
         _error(str(error))
         return EXIT_BAD_INPUT
 
@@ -232,7 +232,9 @@ def _parser():
 
     sub = commands.add_parser("report", help="orbit-attitude comparison report of datasets")
     sub.add_argument("datasets", nargs="+", metavar="RUN.nc")
-    sub.add_argument("-o", "--output", metavar="PATH", help="write the report (Markdown) here")
+    sub.add_argument("-o", "--output", metavar="PATH",
+                     help="write the report here: X.html (self-contained, with figures) or X.md "
+                          "(tables); without -o the Markdown goes to standard output")
     sub.set_defaults(handler=_cmd_report)
 
     sub = commands.add_parser("sweep", help="run a scene over combinations of field values")

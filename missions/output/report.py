@@ -1,20 +1,43 @@
-"""``missions report RUN.nc...``: the orbit–attitude comparison report.
+"""``missions report RUN.nc... [-o report.html|report.md]``: the orbit–attitude
+comparison report of one or more run datasets.
 
-For each dataset, one column of figures read from the variables it holds —
-run status and cost, structure (size, energies, gas), orbit (COM deviation in
-RSW), attitude (rotation from the initial orientation), environment (shadow,
-SRP, drag) and control (error before and after) — as a Markdown table, so that
-runs of one scene under different settings, or different scenes, sit side by
-side.  Rows for variables a dataset lacks are left blank: absent effects are
-absent, not zero.
+A headline table (one column per run; each figure says what it is relative
+to), the scenario fields that differ between the runs, and — in HTML — the
+figures of :mod:`missions.output.figures`, runs overlaid, one section per
+kind of result the runs hold (orbit, attitude, environment, structure,
+control). The HTML file is self-contained: figures are embedded as base64
+PNG, there is no script and no network access. Rows and sections for what a
+dataset lacks are left out: absent effects are absent, not zero.
+
+The attitude headline is the libration in the RSW frame (angles of the body
+axes about radial, along-track and cross-track). For a beam lying along the
+radius, small-amplitude gravity-gradient pitch libration has the period
+T/√3 (T the orbit period; Hughes 1986, *Spacecraft Attitude Dynamics*, §9.3);
+the fitted period is shown beside it — larger at finite amplitude, by the
+pendulum factor 2K(sin(θ₀))/π of the equation φ̈ = −3n² sin φ, φ = 2θ.
 """
 
 from __future__ import annotations
 
+import base64
+import html
 import json
+import tomllib
 from pathlib import Path
 
 import numpy as np
+
+from missions.output.dataset import restore_labels
+
+#: Report formats by ``-o`` suffix (no ``-o``: Markdown on standard output).
+FORMATS = {".html": "html", ".htm": "html", ".md": "markdown"}
+
+
+def open_dataset(path):
+    """A run dataset with its labels restored (time left as seconds since the epoch)."""
+    import xarray as xr
+
+    return restore_labels(xr.open_dataset(path, engine="netcdf4", decode_times=False))
 
 
 def _attitude_angle_deg(q: np.ndarray) -> np.ndarray:
@@ -25,60 +48,113 @@ def _attitude_angle_deg(q: np.ndarray) -> np.ndarray:
     return np.degrees(2.0 * np.arccos(dot))
 
 
-def summary(path) -> dict:
-    """Figures of one dataset: name → formatted value (only for what the dataset holds)."""
-    import xarray as xr
+def libration_period(t: np.ndarray, angle: np.ndarray) -> float | None:
+    """Period (s) of an oscillating angle from its crossings of the mid-range value
+    (max + min)/2, linearly interpolated: twice the mean spacing of successive
+    crossings. ``None`` with fewer than three crossings (less than one period)."""
+    a = np.asarray(angle) - 0.5 * (np.nanmax(angle) + np.nanmin(angle))
+    sign = np.sign(a)
+    k = np.where(sign[:-1] * sign[1:] < 0)[0]
+    if len(k) < 3:
+        return None
+    crossings = t[k] - a[k] * (t[k + 1] - t[k]) / (a[k + 1] - a[k])
+    return float(2.0 * np.mean(np.diff(crossings)))
 
-    with xr.open_dataset(path, decode_times=False) as ds:
-        out = {"scene": ds.attrs.get("scene_name", Path(path).stem),
-               "complete": ds.attrs.get("complete", "?")}
-        settings = json.loads(ds.attrs.get("solver_settings", "{}") or "{}")
-        stats = settings.get("statistics", {})
-        if "time" in ds.sizes:
-            t = ds.time.values
-            out["simulated time (s)"] = f"{t[-1] - t[0]:.6g}"
-        if "wall_time" in ds:
-            out["wall time (s)"] = f"{float(ds.wall_time.values[-1]):.3g}"
-        for key in ("steps", "newton_iterations", "factorizations"):
-            if key in stats:
-                out[key.replace("_", " ")] = str(stats[key])
-        if "node_position" in ds:
-            x = ds.node_position.values
-            out["final size x, y, z (m)"] = ", ".join(f"{v:.4g}" for v in np.ptp(x[-1], axis=0))
-            disp = np.linalg.norm(x[-1] - ds.node_reference_position.values, axis=1)
-            out["max node displacement (m)"] = f"{disp.max():.4g}"
-        for name, label in (("kinetic_energy", "final kinetic energy (J)"),
-                            ("strain_energy", "final strain energy (J)"),
-                            ("dissipated_energy", "dissipated energy (J)")):
-            if name in ds:
-                out[label] = f"{float(ds[name].values[-1]):.4g}"
-        if "cell_gas_mass" in ds:
-            out["total gas, final (kg)"] = f"{float(ds.cell_gas_mass.values[-1].sum()):.4g}"
-        if "com_deviation" in ds:
-            dev = ds.com_deviation.values
-            for k, axis in enumerate(("radial", "along-track", "cross-track")):
-                out[f"max |COM deviation| {axis} (m)"] = f"{np.abs(dev[:, k]).max():.4g}"
-        if "com_position" in ds:
-            r = np.linalg.norm(ds.com_position.values, axis=1)
-            out["COM distance min…max (m)"] = f"{r.min():.7g} … {r.max():.7g}"
-        if "attitude_quaternion" in ds:
-            angle = _attitude_angle_deg(ds.attitude_quaternion.values)
-            out["attitude change max / final (deg)"] = f"{angle.max():.4g} / {angle[-1]:.4g}"
-        if "face_illumination" in ds:
-            nu = ds.face_illumination.values
-            out["mean illumination (1)"] = f"{nu.mean():.4g}"
-            out["time in umbra (s)"] = f"{_time_where(ds.time.values, nu.max(axis=1) == 0.0):.6g}"
-        for name, label in (("srp_force", "mean |SRP force| (N)"),
-                            ("drag_force", "mean |drag force| (N)")):
-            if name in ds:
-                out[label] = f"{np.linalg.norm(ds[name].values, axis=1).mean():.4g}"
-        if "air_density" in ds:
-            out["air density min…max (kg m-3)"] = (f"{float(ds.air_density.min()):.4g} … "
-                                                   f"{float(ds.air_density.max()):.4g}")
-        if "control_error" in ds:
-            e = ds.control_error.values
-            out["control error RMS first / last (m)"] = (
-                f"{np.sqrt(np.nanmean(e[0] ** 2)):.4g} / {np.sqrt(np.nanmean(e[-1] ** 2)):.4g}")
+
+def orbit_period(r: np.ndarray, v: np.ndarray) -> float:
+    """Orbit period (s) 2π/n with the orbit rate n = |r × v|/|r|² (exact for a circle)."""
+    return float(2.0 * np.pi * (r @ r) / np.linalg.norm(np.cross(r, v)))
+
+
+def radial_beam(ds) -> bool:
+    """Whether the structure is a beam (one extent over three times the others)
+    whose long axis lies along the radius at the first sample."""
+    x = np.asarray(ds.node_position.values[0])
+    extent = np.sort(np.ptp(x, axis=0))
+    if extent[2] < 3.0 * extent[1]:
+        return False
+    axis = np.linalg.svd(x - x.mean(axis=0), full_matrices=False)[2][0]
+    r = np.asarray(ds.com_position.values[0])
+    return abs(axis @ r) / np.linalg.norm(r) > 0.99
+
+
+def deviation_reference(effects: str) -> str:
+    """What ``com_deviation`` is relative to, from the run's ``effects`` attribute: the
+    reference orbit has the same initial state and gravity model and no other force."""
+    listed = [e.strip() for e in effects.split(",")]
+    gravity = [e for e in listed if e.startswith("gravity=")]
+    others = [e.split("=")[0] for e in listed if e and e not in gravity and e != "none"]
+    text = f"reference orbit: same initial state, {gravity[0] if gravity else 'no gravity'}"
+    return text + (f", without {', '.join(others)}" if others else "")
+
+
+def summary(path) -> dict:
+    """Headline figures of one dataset: name → formatted value (only for what it holds)."""
+    with open_dataset(path) as ds:
+        return _summary(ds, Path(path).stem)
+
+
+def _summary(ds, stem) -> dict:
+    out = {"scene": ds.attrs.get("scene_name", stem), "complete": ds.attrs.get("complete", "?")}
+    settings = json.loads(ds.attrs.get("solver_settings", "{}") or "{}")
+    stats = settings.get("statistics", {})
+    t = np.asarray(ds.time.values, float) if "time" in ds.sizes else None
+    if t is not None:
+        out["simulated time (s)"] = f"{t[-1] - t[0]:.6g}"
+    if "wall_time" in ds:
+        out["wall time (s)"] = f"{float(ds.wall_time.values[-1]):.3g}"
+    for key in ("steps", "newton_iterations", "factorizations"):
+        if key in stats:
+            out[key.replace("_", " ")] = str(stats[key])
+    if "com_deviation" in ds:
+        out["COM deviation relative to"] = deviation_reference(ds.attrs.get("effects", ""))
+        dev = ds.com_deviation.values
+        for k, axis in enumerate(("radial", "along-track", "cross-track")):
+            out[f"max |COM deviation| {axis} (m)"] = f"{np.abs(dev[:, k]).max():.4g}"
+    if "attitude_rsw_angles" in ds:
+        angles = np.degrees(np.asarray(ds.attitude_rsw_angles.values))
+        out["libration amplitude about R / S / W (deg)"] = " / ".join(
+            f"{v:.4g}" for v in np.nanmax(np.abs(angles), axis=0))
+        if {"node_position", "com_position", "com_velocity"} <= set(ds.variables) \
+                and radial_beam(ds):
+            period = libration_period(t, angles[:, 2])
+            out["libration period about W, fitted (s)"] = "less than one period" \
+                if period is None else f"{period:.5g}"
+            T = orbit_period(ds.com_position.values[0], ds.com_velocity.values[0])
+            out["T/√3, radial-beam small libration (s)"] = f"{T / np.sqrt(3.0):.5g}"
+    if "attitude_quaternion" in ds:
+        angle = _attitude_angle_deg(ds.attitude_quaternion.values)
+        out["attitude change max / final (deg)"] = f"{angle.max():.4g} / {angle[-1]:.4g}"
+    if "node_position" in ds:
+        x = ds.node_position.values
+        out["final size x, y, z (m)"] = ", ".join(f"{v:.4g}" for v in np.ptp(x[-1], axis=0))
+        disp = np.linalg.norm(x[-1] - ds.node_reference_position.values, axis=1)
+        out["max node displacement (m)"] = f"{disp.max():.4g}"
+    for name, label in (("kinetic_energy", "final kinetic energy (J)"),
+                        ("strain_energy", "final strain energy (J)"),
+                        ("dissipated_energy", "dissipated energy (J)")):
+        if name in ds:
+            out[label] = f"{float(ds[name].values[-1]):.4g}"
+    if "cell_gas_mass" in ds:
+        out["total gas, final (kg)"] = f"{float(ds.cell_gas_mass.values[-1].sum()):.4g}"
+    if "com_position" in ds:
+        r = np.linalg.norm(ds.com_position.values, axis=1)
+        out["COM distance min…max (m)"] = f"{r.min():.7g} … {r.max():.7g}"
+    if "face_illumination" in ds:
+        nu = ds.face_illumination.values
+        out["mean illumination (1)"] = f"{nu.mean():.4g}"
+        out["time in umbra (s)"] = f"{_time_where(t, nu.max(axis=1) == 0.0):.6g}"
+    for name, label in (("srp_force", "mean |SRP force| (N)"),
+                        ("drag_force", "mean |drag force| (N)")):
+        if name in ds:
+            out[label] = f"{np.linalg.norm(ds[name].values, axis=1).mean():.4g}"
+    if "air_density" in ds:
+        out["air density min…max (kg m-3)"] = (f"{float(ds.air_density.min()):.4g} … "
+                                               f"{float(ds.air_density.max()):.4g}")
+    if "control_error" in ds:
+        e = ds.control_error.values
+        out["control error RMS first / last (m)"] = (
+            f"{np.sqrt(np.nanmean(e[0] ** 2)):.4g} / {np.sqrt(np.nanmean(e[-1] ** 2)):.4g}")
     return out
 
 
@@ -88,28 +164,122 @@ def _time_where(t: np.ndarray, mask: np.ndarray) -> float:
     return float(np.sum(np.diff(t)[both]))
 
 
-def markdown(paths) -> str:
-    """The comparison table of the datasets ``paths`` (Markdown)."""
-    columns = [summary(p) for p in paths]
+def _flatten(table, prefix=()):
+    for key, value in table.items():
+        if isinstance(value, dict):
+            yield from _flatten(value, (*prefix, key))
+        else:
+            yield ".".join((*prefix, key)), value
+
+
+def scenario_diff(datasets) -> list[tuple[str, list[str]]]:
+    """The scenario fields (dotted keys) whose values differ between the runs, with
+    each run's value as TOML-like text ("" where a run lacks the field)."""
+    flat = [dict(_flatten(tomllib.loads(ds.attrs.get("scenario", "")))) for ds in datasets]
+    keys = list(dict.fromkeys(k for f in flat for k in f))
     rows = []
-    for col in columns:
-        rows += [k for k in col if k not in rows]
-    header = "| | " + " | ".join(Path(p).name for p in paths) + " |"
-    lines = [header, "|---" * (len(paths) + 1) + "|"]
-    for row in rows:
-        lines.append(f"| {row} | " + " | ".join(c.get(row, "") for c in columns) + " |")
+    for key in keys:
+        values = [json.dumps(f[key], default=str) if key in f else "" for f in flat]
+        if len(set(values)) > 1:
+            rows.append((key, values))
+    return rows
+
+
+def _table_rows(columns):
+    rows = list(dict.fromkeys(k for col in columns for k in col))
+    return [(row, [c.get(row, "") for c in columns]) for row in rows]
+
+
+def markdown_cell(text) -> str:
+    """Text safe in a Markdown table cell: ``|`` escaped, line breaks as spaces."""
+    return str(text).replace("\\", "\\\\").replace("|", "\\|").replace("\n", " ")
+
+
+def _markdown_table(header, rows) -> list[str]:
+    lines = ["| " + " | ".join(markdown_cell(h) for h in header) + " |",
+             "|---" * len(header) + "|"]
+    lines += ["| " + " | ".join(markdown_cell(c) for c in [name, *cells]) + " |"
+              for name, cells in rows]
+    return lines
+
+
+def markdown(paths) -> str:
+    """The headline table of the datasets ``paths`` and their scenario diff (Markdown)."""
+    names = [Path(p).name for p in paths]
+    lines = _markdown_table(["", *names], _table_rows([summary(p) for p in paths]))
+    if len(paths) > 1:
+        datasets = [open_dataset(p) for p in paths]
+        diff = scenario_diff(datasets)
+        for ds in datasets:
+            ds.close()
+        lines += ["", "Scenario fields that differ:", ""]
+        lines += _markdown_table(["field", *names], diff) if diff else ["(none)"]
     return "\n".join(lines) + "\n"
 
 
+STYLE = """body{font-family:sans-serif;max-width:1150px;margin:1em auto;color:#222}
+table{border-collapse:collapse;margin:0.5em 0 1.5em}td,th{border:1px solid #bbb;padding:3px 8px;
+text-align:left;vertical-align:top}th{background:#eee}img{max-width:100%;display:block}
+figure{margin:0 0 1.5em}figcaption{font-style:italic;margin-bottom:0.3em}"""
+
+
+def _html_table(header, rows) -> str:
+    head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
+    body = "".join("<tr><th>" + html.escape(name) + "</th>"
+                   + "".join(f"<td>{html.escape(c)}</td>" for c in cells) + "</tr>"
+                   for name, cells in rows)
+    return f"<table><tr>{head}</tr>{body}</table>"
+
+
+def html_report(paths, title="Run report") -> str:
+    """The self-contained HTML report of the datasets ``paths``."""
+    from missions.output import figures
+
+    names = [Path(p).name for p in paths]
+    datasets = [open_dataset(p) for p in paths]
+    try:
+        columns = [_summary(ds, Path(p).stem) for ds, p in zip(datasets, paths)]
+        parts = [f"<h1>{html.escape(title)}</h1>", "<h2>Headline</h2>",
+                 _html_table(["", *names], _table_rows(columns))]
+        if len(paths) > 1:
+            diff = scenario_diff(datasets)
+            parts += ["<h2>Scenario fields that differ</h2>",
+                      _html_table(["field", *names], diff) if diff else "<p>(none)</p>"]
+        runs = list(zip(names, datasets))
+        for section, entries in figures.SECTIONS.items():
+            images = []
+            for caption, make in entries:
+                fig = make(runs)
+                if fig is not None:
+                    data = base64.b64encode(figures.png(fig)).decode("ascii")
+                    images.append(f"<figure><figcaption>{html.escape(caption)}</figcaption>"
+                                  f'<img alt="{html.escape(caption)}" '
+                                  f'src="data:image/png;base64,{data}"></figure>')
+            if images:
+                parts += [f"<h2>{section}</h2>", *images]
+    finally:
+        for ds in datasets:
+            ds.close()
+    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+            f"<title>{html.escape(title)}</title><style>{STYLE}</style></head><body>\n"
+            + "\n".join(parts) + "\n</body></html>\n")
+
+
 def main(args) -> int:
-    """``missions report``: print (or write with ``-o``) the comparison table."""
+    """``missions report``: print the Markdown report, or write it (``-o X.md``) or
+    the HTML report (``-o X.html``)."""
     missing = [p for p in args.datasets if not Path(p).is_file()]
     if missing:
         raise FileNotFoundError(f"no such dataset: {', '.join(missing)}")
-    text = "# Run report\n\n" + markdown(args.datasets)
-    if args.output:
-        Path(args.output).write_text(text)
-        print(f"wrote {args.output}")
-    else:
-        print(text, end="")
+    if not args.output:
+        print("# Run report\n\n" + markdown(args.datasets), end="")
+        return 0
+    kind = FORMATS.get(Path(args.output).suffix.lower())
+    if kind is None:
+        raise ValueError(f"-o {args.output}: expected a file ending in "
+                         f"{', '.join(FORMATS)}")
+    text = html_report(args.datasets) if kind == "html" else \
+        "# Run report\n\n" + markdown(args.datasets)
+    Path(args.output).write_text(text, encoding="utf-8")
+    print(f"wrote {args.output}")
     return 0

@@ -1,0 +1,185 @@
+"""``missions report``: the RSW libration headline against the gravity-gradient
+pendulum, Markdown escaping, the self-contained HTML report, and the report
+rendered in a real (headless) browser."""
+
+import base64
+import io
+import re
+import shutil
+import subprocess
+import sys
+from html.parser import HTMLParser
+
+import numpy as np
+import pytest
+from scipy.special import ellipk
+
+import missions
+from missions.output.report import libration_period, summary
+
+BROWSERS = ("chromium", "chromium-browser", "google-chrome")
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """leo_beam_x over its full 6000 s, leo_beam_z and apophis_flyby over 600 s."""
+    out = tmp_path_factory.mktemp("runs")
+    paths = {"leo_beam_x": out / "leo_beam_x.nc", "leo_beam_z": out / "leo_beam_z.nc",
+             "apophis_flyby": out / "apophis_flyby.nc"}
+    missions.run("leo_beam_x", output=paths["leo_beam_x"])
+    missions.run("leo_beam_z", overrides=['scene.duration="600 s"'], output=paths["leo_beam_z"])
+    missions.run("apophis_flyby", overrides=['scene.duration="600 s"'],
+                 output=paths["apophis_flyby"])
+    return paths
+
+
+def test_radial_beam_libration_matches_the_gravity_gradient_pendulum(runs):
+    """leo_beam_x starts radial and inertially fixed, i.e. turning at -n in RSW. Pitch
+    about W obeys θ'' = -(3/2) n² sin 2θ (Hughes 1986, ch. 9), so energy conservation
+    with θ(0) = 0, θ'(0) = -n gives sin² θ_max = 1/3 (35.26°), and φ = 2θ is a pendulum
+    of frequency √3 n and amplitude 2 θ_max: period (T/√3)·(2/π)·K(k²), k = sin θ_max
+    (complete elliptic integral of the first kind). The report fits it from the data."""
+    s = summary(runs["leo_beam_x"])
+    amplitude = float(s["libration amplitude about R / S / W (deg)"].split(" / ")[2])
+    assert amplitude == pytest.approx(np.degrees(np.arcsin(1 / np.sqrt(3))), rel=0.01)
+    small = float(s["T/√3, radial-beam small libration (s)"])
+    T = 2 * np.pi * np.sqrt(6771e3 ** 3 / 3.986004418e14)   # circular orbit, Earth GM (IERS)
+    assert small == pytest.approx(T / np.sqrt(3), rel=2e-5)       # printed to 5 digits
+    fitted = float(s["libration period about W, fitted (s)"])
+    assert fitted == pytest.approx(small * 2 / np.pi * ellipk(1 / 3), rel=0.01)
+    # the inertial rotation is reported too, but after the RSW headline
+    keys = list(s)
+    assert keys.index("libration amplitude about R / S / W (deg)") < keys.index(
+        "attitude change max / final (deg)")
+
+
+def test_libration_period_of_a_sampled_sine():
+    """Mid-range crossings of sin(2πt/P) + 0.3 give P (linear interpolation error
+    O(Δt²) for 200 samples a period); fewer than three crossings give None."""
+    t = np.linspace(0.0, 2600.0, 2601)
+    assert libration_period(t, np.sin(2 * np.pi * t / 1000.0) + 0.3) == pytest.approx(1000.0,
+                                                                                        rel=1e-4)
+    assert libration_period(t[:900], np.sin(2 * np.pi * t[:900] / 1000.0)) is None
+
+
+def _cells(line):
+    """Cells of a Markdown table row, splitting on unescaped |."""
+    return [c.strip() for c in re.split(r"(?<!\\)\|", line.strip())[1:-1]]
+
+
+def test_markdown_report_escapes_pipes_and_lists_the_scenario_diff(runs, tmp_path):
+    out = tmp_path / "report.md"
+    done = subprocess.run([sys.executable, "-m", "missions.cli", "report",
+                           str(runs["leo_beam_x"]), str(runs["leo_beam_z"]), "-o", str(out)],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    rows = [line for line in out.read_text().splitlines() if line.startswith("|")]
+    assert all(len(_cells(r)) == 3 for r in rows), "a cell was split by an unescaped |"
+    row = next(r for r in rows if "radial (m)" in r)
+    assert _cells(row)[0] == r"max \|COM deviation\| radial (m)"
+    assert float(_cells(row)[1]) > 0.0
+    diff = {_cells(r)[0]: _cells(r)[1:] for r in rows}
+    assert diff["structure.cells"] == ["[50, 1, 1]", "[1, 1, 50]"]
+    assert diff["scene.duration"] == ['"6000 s"', '"600 s"']
+
+
+class _Images(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.sources, self.headings, self._in_h2 = [], [], False
+        self.external = []
+
+    def handle_starttag(self, tag, attrs):
+        attrs = dict(attrs)
+        if tag == "img":
+            self.sources.append(attrs["src"])
+        self._in_h2 = tag == "h2"
+        for key in ("src", "href"):
+            if key in attrs and not attrs[key].startswith("data:"):
+                self.external.append(attrs[key])
+
+    def handle_data(self, data):
+        if self._in_h2:
+            self.headings.append(data)
+            self._in_h2 = False
+
+
+def _html_report(paths, out):
+    done = subprocess.run([sys.executable, "-m", "missions.cli", "report", *map(str, paths),
+                           "-o", str(out)], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    parser = _Images()
+    parser.feed(out.read_text())
+    return parser
+
+
+def _decoded_images(sources):
+    from PIL import Image
+
+    images = []
+    for src in sources:
+        assert src.startswith("data:image/png;base64,")
+        image = Image.open(io.BytesIO(base64.b64decode(src.split(",", 1)[1])))
+        image.load()                                   # raises if the PNG is corrupt
+        images.append(image)
+    return images
+
+
+@pytest.fixture(scope="module")
+def html_reports(runs, tmp_path_factory):
+    out = tmp_path_factory.mktemp("reports")
+    beams = _html_report([runs["leo_beam_x"], runs["leo_beam_z"]], out / "beams.html")
+    apophis = _html_report([runs["apophis_flyby"]], out / "apophis.html")
+    return {"beams": (out / "beams.html", beams), "apophis": (out / "apophis.html", apophis)}
+
+
+def test_html_report_is_self_contained_with_sections_for_what_the_runs_hold(html_reports):
+    _, beams = html_reports["beams"]
+    _, apophis = html_reports["apophis"]
+    assert beams.external == [] and apophis.external == []         # nothing to fetch
+    assert beams.headings == ["Headline", "Scenario fields that differ", "Orbit", "Attitude",
+                              "Structure"]                          # no SRP, drag, control
+    assert apophis.headings == ["Headline", "Orbit", "Attitude", "Environment", "Structure"]
+    for parser in (beams, apophis):
+        for image in _decoded_images(parser.sources):
+            assert image.width > 300 and image.height > 150
+
+
+def _browser():
+    for name in BROWSERS:
+        if shutil.which(name):
+            return shutil.which(name)
+    return None
+
+
+@pytest.mark.parametrize("report", ["beams", "apophis"])
+def test_report_renders_in_headless_chromium(html_reports, report, tmp_path):
+    """The page as a browser draws it is not blank, and every figure loaded: a copy
+    of the report with a load-time check of each <img> (complete, naturalWidth > 0)
+    is rendered with --dump-dom and the check's verdict read back."""
+    browser = _browser()
+    if browser is None:
+        pytest.skip(f"no headless browser found (looked for {', '.join(BROWSERS)}; "
+                    f".ci/run installs Debian's chromium)")
+    path, parser = html_reports[report]
+    flags = [browser, "--headless", "--no-sandbox", "--disable-gpu",
+             "--disable-background-networking", "--disable-component-update", "--disable-sync",
+             "--no-first-run", f"--user-data-dir={tmp_path / 'profile'}"]
+    shot = tmp_path / "shot.png"
+    subprocess.run([*flags, f"--screenshot={shot}", "--window-size=1200,3000",
+                    path.as_uri()], capture_output=True, timeout=120, check=True)
+    from PIL import Image
+
+    pixels = np.asarray(Image.open(shot).convert("L"), float)
+    assert pixels.shape == (3000, 1200)
+    assert pixels.std() > 10.0 and (pixels < 128).mean() > 0.01     # text and plot lines drawn
+    probe = tmp_path / "probe.html"
+    check = ("<script>window.addEventListener('load', () => { const i = [...document.images];"
+             "document.body.setAttribute('data-loaded', i.filter(x => x.complete && "
+             "x.naturalWidth > 0).length + '/' + i.length); });</script>")
+    probe.write_text(path.read_text().replace("</body>", check + "</body>"))
+    dom = subprocess.run([*flags, "--virtual-time-budget=10000", "--dump-dom", probe.as_uri()],
+                         capture_output=True, text=True, timeout=120, check=True).stdout
+    count = len(parser.sources)
+    assert count >= 4
+    assert f'data-loaded="{count}/{count}"' in dom
