@@ -22,8 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from missions import __version__
-from missions.output.variables import (COMPONENT_LABELS, INDEX_DIMS, TIME_SCALE,
-                                       frame_descriptions, variable)
+from missions.output.variables import (COMPONENT_LABELS, INDEX_DIMS, KEYWORDS, TIME_SCALE,
+                                       coverage_content_type, frame_descriptions, variable)
 
 SOURCE = f"cellular-inflatables {__version__}"
 
@@ -203,6 +203,7 @@ class Recorder:
             "history": f"{created} {SOURCE}: run of scene {scene.name!r}"
                        + ("" if complete else f" (incomplete: {reason})"),
             "source": SOURCE,
+            "keywords": KEYWORDS,
             "date_created": created,
             "scene_name": scene.name,
             "scene_epoch": scene.epoch,
@@ -223,6 +224,11 @@ class Recorder:
         """Write the dataset to ``path`` (netCDF4, via a temporary file and a rename,
         so ``path`` is never left half-written). Returns the path."""
         dataset = label_variables(self.to_dataset(scene, settings, complete, reason))
+        for name, var in dataset.variables.items():
+            var.attrs["coverage_content_type"] = coverage_content_type(
+                name, is_coordinate=name in dataset.coords)
+        # the time values count SI seconds: no leap second is inserted (CF-1.11 section 4.4.3)
+        dataset["time"].attrs["units_metadata"] = "leap_seconds: none"
         path = Path(path)
         encoding = {}
         for name, var in dataset.variables.items():

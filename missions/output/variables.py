@@ -208,6 +208,24 @@ COMPONENT_LABELS = {
 }
 
 
+#: Variables that describe the model or the solver rather than a simulated quantity:
+#: ACDD-1.3 ``coverage_content_type = "auxiliaryInformation"`` (the rest are
+#: ``"modelResult"``, and coordinates ``"coordinate"``).
+AUXILIARY = ("node_reference_position", "element_nodes", "cell_nodes", "face_nodes",
+             "face_surface", "cell_kind", "node_mass", "newton_iterations", "wall_time")
+
+
+def coverage_content_type(name, is_coordinate=False):
+    """The ACDD-1.3 ``coverage_content_type`` of the variable ``name``."""
+    if is_coordinate:
+        return "coordinate"
+    return "auxiliaryInformation" if name in AUXILIARY else "modelResult"
+
+
+#: ACDD ``keywords`` of every run dataset.
+KEYWORDS = ("inflatable structures, cellular structures, multibody dynamics, orbit dynamics, "
+            "attitude dynamics, solar radiation pressure, shape control, simulation")
+
 #: Dimensions that get a 0-based integer index coordinate when a dataset has them.
 INDEX_DIMS = ("node", "element", "cell", "face")
 

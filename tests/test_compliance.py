@@ -1,0 +1,45 @@
+"""Run datasets read cleanly by a standard tool: the IOOS compliance-checker
+(CF-1.11 and ACDD-1.3) on short runs of an Earth and an asteroid scene."""
+
+import json
+
+import pytest
+
+import missions
+from missions.output.variables import VARIABLES
+
+runner = pytest.importorskip("compliance_checker.runner",
+                             reason="compliance-checker is in the test extra")
+
+
+def high_priority_failures(path, tmp_path):
+    """{test name: [(check name, messages)]} of the failed high-priority checks."""
+    suite = runner.CheckSuite()
+    suite.load_all_available_checkers()
+    report = tmp_path / f"{path.stem}.json"
+    runner.ComplianceChecker.run_checker(str(path), ["cf:1.11", "acdd:1.3"], verbose=0,
+                                         criteria="normal", output_filename=str(report),
+                                         output_format="json")
+    results = json.loads(report.read_text())
+    return {test: [(c["name"], c["msgs"]) for c in r["high_priorities"]
+                   if c["value"][0] < c["value"][1]]
+            for test, r in results.items()}
+
+
+@pytest.mark.parametrize("scene, duration", [("leo_beam_x", "100 s"),
+                                             ("apophis_flyby", "50 s")])
+def test_compliance_checker_finds_no_high_priority_failure(scene, duration, tmp_path):
+    """No CF-1.11 high-priority failure. ACDD-1.3 rates standard_name "highly
+    recommended" on every data variable, but the CF standard-name table has none
+    for most of ours (cell gas mass, node position in the structure frame, ...)
+    and an invented one would be a CF error: that is the only ACDD finding
+    allowed, and only for variables the registry gives no standard_name."""
+    path = tmp_path / f"{scene}.nc"
+    ds = missions.run(scene, overrides=[f'scene.duration="{duration}"'], output=path)
+    failures = high_priority_failures(path, tmp_path)
+    assert failures["cf:1.11"] == []
+    for name, messages in failures["acdd:1.3"]:
+        variable = name.split('"')[1]
+        assert messages == ["standard_name"], (name, messages)
+        assert VARIABLES[variable].standard_name is None, variable
+    assert "face_illumination" in ds or scene != "apophis_flyby"
