@@ -1,7 +1,8 @@
 """The ``missions`` command line (SPEC §13).
 
 ``missions list | show NAME | check FILE | doctor | run NAME|FILE [-o PATH]
-[--set KEY=VALUE]... [--quiet] | report RUN.nc... | sweep NAME --over KEY=V1|V2 |
+[--set KEY=VALUE]... [--quiet] | report RUN.nc... [-o X.html|X.md] |
+export RUN.nc --vtk DIR | sweep NAME --over KEY=V1|V2 |
 accuracy NAME|FILE [-o TABLE.csv] [--set KEY=VALUE]... [--duration TIME] [--quick]
 [--budget SECONDS]``.
 
@@ -93,6 +94,16 @@ def _cmd_report(args):
 
     try:
         return report(args)
+    except (OSError, ValueError) as error:
+        _error(str(error))
+        return EXIT_BAD_INPUT
+
+
+def _cmd_export(args):
+    from missions.output.export import main as export
+
+    try:
+        return export(args)
     except (OSError, ValueError) as error:
         _error(str(error))
         return EXIT_BAD_INPUT
@@ -236,6 +247,14 @@ def _parser():
                      help="write the report here: X.html (self-contained, with figures) or X.md "
                           "(tables); without -o the Markdown goes to standard output")
     sub.set_defaults(handler=_cmd_report)
+
+    sub = commands.add_parser("export", help="write a dataset as ParaView (VTK) time series")
+    sub.add_argument("dataset", metavar="RUN.nc")
+    sub.add_argument("--vtk", required=True, metavar="DIR",
+                     help="directory of the .pvd series and their .vtu files")
+    sub.add_argument("--stride", type=int, default=1, metavar="N",
+                     help="every N-th time sample (default 1: all)")
+    sub.set_defaults(handler=_cmd_export)
 
     sub = commands.add_parser("sweep", help="run a scene over combinations of field values")
     sub.add_argument("scene", metavar="NAME|FILE")

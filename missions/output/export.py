@@ -1,0 +1,109 @@
+"""``missions export RUN.nc --vtk DIR``: a run dataset as ParaView time series.
+
+Three VTK unstructured-grid series (``.vtu`` files, one per time sample, written
+with meshio, each indexed by a ``.pvd`` collection that ParaView opens as a
+time series; VTK file formats, Kitware 2024):
+
+- ``lattice.pvd``: the beam elements as line cells;
+- ``faces.pvd``: the exterior faces as quads, with the face fields
+  (illumination);
+- ``cells.pvd``: the lattice cells as hexahedra, with the cell fields (gas
+  mass, pressure, radius, control error...).
+
+Every series carries the node fields as point data (every numeric variable over
+``node``: velocity, mass, and the displacement from the initial lattice).
+
+Points are the node positions in the structure frame (m), as in the dataset.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from xml.sax.saxutils import quoteattr
+
+import numpy as np
+
+from missions.output.dataset import restore_labels
+
+#: VTK hexahedron corner order from the dataset's cell_nodes order (0,0,0) (1,0,0)
+#: (0,1,0) (1,1,0) (0,0,1) (1,0,1) (0,1,1) (1,1,1): VTK goes round each face.
+HEXAHEDRON_ORDER = (0, 1, 3, 2, 4, 5, 7, 6)
+
+#: series name -> (meshio cell type, dataset connectivity variable, dimension of its fields)
+SERIES = {"lattice": ("line", "element_nodes", "node"),
+          "faces": ("quad", "face_nodes", "face"),
+          "cells": ("hexahedron", "cell_nodes", "cell")}
+
+
+def _fields(ds, dim, index):
+    """Numeric variables of ``ds`` over ``dim`` at time sample ``index`` (static ones as
+    they are), the connectivity itself left out."""
+    out = {}
+    connectivity = {c for _, c, _ in SERIES.values()}
+    for name, var in ds.data_vars.items():
+        if name in connectivity or not np.issubdtype(var.dtype, np.number):
+            continue
+        dims = var.dims[1:] if var.dims[:1] == ("time",) else var.dims
+        if dims[:1] != (dim,) or len(dims) > 2:
+            continue
+        out[name] = np.asarray(var.values[index] if var.dims[:1] == ("time",) else var.values,
+                               float)
+    return out
+
+
+def write_pvd(path, entries):
+    """A ParaView collection file listing ``(time, file name)`` entries."""
+    rows = "\n".join(f'    <DataSet timestep="{t!r}" group="" part="0" file={quoteattr(name)}/>'
+                     for t, name in entries)
+    Path(path).write_text('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n'
+                          f"  <Collection>\n{rows}\n  </Collection>\n</VTKFile>\n")
+
+
+def export_vtk(dataset_path, directory, stride=1) -> list[Path]:
+    """Write the series of :data:`SERIES` the dataset holds into ``directory``, every
+    ``stride``-th time sample; returns the ``.pvd`` paths."""
+    import meshio
+    import xarray as xr
+
+    directory = Path(directory)
+    directory.mkdir(parents=True, exist_ok=True)
+    with xr.open_dataset(dataset_path, engine="netcdf4", decode_times=False) as raw:
+        ds = restore_labels(raw)
+        if "node_position" not in ds:
+            raise ValueError(f"{dataset_path}: no node_position to export (record it with "
+                             f"[output] variables)")
+        times = np.asarray(ds.time.values, float)
+        samples = range(0, len(times), max(1, int(stride)))
+        written = []
+        for series, (cell_type, connectivity, dim) in SERIES.items():
+            if connectivity not in ds:
+                continue
+            cells = np.asarray(ds[connectivity].values, dtype=np.int64)
+            if cell_type == "hexahedron":
+                cells = cells[:, HEXAHEDRON_ORDER]
+            entries = []
+            for index in samples:
+                x = np.asarray(ds.node_position.values[index], float)
+                point_data = _fields(ds, "node", index)
+                point_data.pop("node_position", None)
+                if "node_reference_position" in point_data:
+                    point_data["node_displacement"] = x - point_data.pop("node_reference_position")
+                cell_data = {} if dim == "node" else {k: [v] for k, v in
+                                                      _fields(ds, dim, index).items()}
+                name = f"{series}_{index:06d}.vtu"
+                meshio.write(directory / name, meshio.Mesh(x, [(cell_type, cells)],
+                                                           point_data=point_data,
+                                                           cell_data=cell_data))
+                entries.append((float(times[index]), name))
+            write_pvd(directory / f"{series}.pvd", entries)
+            written.append(directory / f"{series}.pvd")
+    return written
+
+
+def main(args) -> int:
+    """``missions export RUN.nc --vtk DIR [--stride N]``."""
+    if not Path(args.dataset).is_file():
+        raise FileNotFoundError(f"no such dataset: {args.dataset}")
+    for path in export_vtk(args.dataset, args.vtk, args.stride):
+        print(f"wrote {path}")
+    return 0
