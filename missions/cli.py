@@ -258,12 +258,25 @@ def _parser():
 
     sub = commands.add_parser("sweep", help="run a scene over combinations of field values")
     sub.add_argument("scene", metavar="NAME|FILE")
-    sub.add_argument("--over", action="append", required=True, metavar="KEY=V1|V2|...",
+    sub.add_argument("--over", action="append", default=[], metavar="KEY=V1|V2|...",
                      help='values of one field, e.g. --over "solver.tolerance=1 mm|0.1 mm" '
                           '(repeatable: the runs cover every combination)')
+    sub.add_argument("--samples", type=int, metavar="N",
+                     help="Monte Carlo samples per combination, each with its own seed")
+    sub.add_argument("--seed", type=int, default=0, metavar="S",
+                     help="seed from which the samples' seeds are spawned (default 0)")
+    sub.add_argument("--random", action="append", default=[], metavar="FIELD=VALUE",
+                     help='a random field of the samples: attitude_error="1 deg" (normal '
+                          'rotation-vector components), srp_spread=0.05 (relative normal '
+                          'spread of the SRP pressure), broken_cells=2 (cells drawn broken)')
+    sub.add_argument("--workers", type=int, metavar="N",
+                     help="worker processes of the local pool or LocalCluster (default one per core)")
+    sub.add_argument("--scheduler", metavar="ADDRESS|local",
+                     help="run on a Dask cluster: a scheduler address (tcp://host:8786), or "
+                          "local for a LocalCluster (needs the dask extra)")
     sub.add_argument("-o", "--output", metavar="DIR", help="directory of the datasets (default sweep/)")
     add_overrides(sub)
-    sub.add_argument("--quiet", action="store_true", help="no progress bar")
+    sub.add_argument("--quiet", action="store_true", help="no line per finished run")
     sub.set_defaults(handler=_cmd_sweep)
     return parser
 

@@ -221,32 +221,39 @@ class Recorder:
         return attrs
 
     def write(self, path, scene, settings=None, complete=True, reason=None):
-        """Write the dataset to ``path`` (netCDF4, via a temporary file and a rename,
-        so ``path`` is never left half-written). Returns the path."""
-        dataset = label_variables(self.to_dataset(scene, settings, complete, reason))
-        for name, var in dataset.variables.items():
-            var.attrs["coverage_content_type"] = coverage_content_type(
-                name, is_coordinate=name in dataset.coords)
-        # the time values count SI seconds: no leap second is inserted (CF-1.11 section 4.4.3)
-        dataset["time"].attrs["units_metadata"] = "leap_seconds: none"
-        path = Path(path)
-        encoding = {}
-        for name, var in dataset.variables.items():
-            if var.dtype == object:       # strings as CF character arrays
-                encoding[name] = {"_FillValue": None, "dtype": "S1"}
-            elif name in dataset.dims:
-                encoding[name] = {"_FillValue": None}
-            else:
-                encoding[name] = {"zlib": True, "complevel": 4}
-        encoding["time"]["dtype"] = "float64"
-        temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        try:
-            dataset.to_netcdf(temporary, engine="netcdf4", encoding=encoding)
-            os.replace(temporary, path)
-        finally:
-            if temporary.exists():
-                temporary.unlink()
-        return path
+        """Write the dataset to ``path`` (:func:`write_dataset`). Returns the path."""
+        return write_dataset(self.to_dataset(scene, settings, complete, reason), path)
+
+
+def write_dataset(dataset, path):
+    """Write a run (or sweep) dataset to ``path`` as netCDF4, via a temporary file and
+    a rename, so ``path`` is never left half-written: component labels as CF label
+    variables (:func:`label_variables`), strings as character arrays, ACDD
+    ``coverage_content_type`` on every variable, numeric data compressed. Returns the path."""
+    dataset = label_variables(dataset.copy())      # new attrs: the caller's are left alone
+    for name, var in dataset.variables.items():
+        var.attrs["coverage_content_type"] = coverage_content_type(
+            name, is_coordinate=name in dataset.coords)
+    # the time values count SI seconds: no leap second is inserted (CF-1.11 section 4.4.3)
+    dataset["time"].attrs["units_metadata"] = "leap_seconds: none"
+    path = Path(path)
+    encoding = {}
+    for name, var in dataset.variables.items():
+        if var.dtype == object:       # strings as CF character arrays
+            encoding[name] = {"_FillValue": None, "dtype": "S1"}
+        elif name in dataset.dims:
+            encoding[name] = {"_FillValue": None}
+        else:
+            encoding[name] = {"zlib": True, "complevel": 4}
+    encoding["time"]["dtype"] = "float64"
+    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        dataset.to_netcdf(temporary, engine="netcdf4", encoding=encoding)
+        os.replace(temporary, path)
+    finally:
+        if temporary.exists():
+            temporary.unlink()
+    return path
 
 
 def label_variables(dataset):

@@ -1,0 +1,101 @@
+"""``missions sweep`` on an executor: a failed run is recorded and the sweep goes on,
+the runs are combined along ``run``, a Dask LocalCluster gives the same results as
+the local process pool, and random fields are reproducible from their seeds."""
+
+import csv
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import xarray as xr
+from scenes import silicone_scene
+
+import missions
+from missions.sweep import parse_random, plan, random_overrides
+
+#: 2 x 2 x 1 silicone cells (15 cm inflated radius) inflated in 1 s to ``amount`` times
+#: their inflated gas mass; a cell ruptures at 25 cm.
+RUPTURING = silicone_scene(
+    "burst", "1.5 s", (2, 2, 1), output_interval="0.25 s",
+    structure='rupture_radius = "25 cm"\nstop_on_rupture = true',
+    rest='[[schedule]]\nkind = "inflate"\nduration = "1 s"\namount = 1.0\n')
+
+
+def sweep(tmp_path, *extra):
+    tmp_path.mkdir(parents=True, exist_ok=True)
+    path = tmp_path / "burst.toml"
+    path.write_text(RUPTURING)
+    out = tmp_path / "out"
+    done = subprocess.run([sys.executable, "-m", "missions.cli", "sweep", str(path),
+                           "--over", "schedule.0.amount=1.0|6.0", "-o", str(out), "--quiet",
+                           *extra], capture_output=True, text=True, timeout=600)
+    return done, out
+
+
+def test_a_failed_run_is_recorded_and_the_sweep_goes_on(tmp_path):
+    done, out = sweep(tmp_path, "--workers", "2")
+    assert done.returncode == 1, done.stderr                  # one run failed
+    assert "1 of 2 runs failed" in done.stdout
+    with open(out / "sweep.csv") as handle:
+        rows = list(csv.DictReader(handle))
+    assert [r["schedule.0.amount"] for r in rows] == ["1.0", "6.0"]
+    assert rows[0]["complete"] == "True" and rows[1]["complete"] == "False"
+    assert "cell rupture" in rows[1]["reason"]
+    ds = missions.open_run(out / "sweep.nc")
+    assert ds.sizes["run"] == 2 and list(ds.complete.values) == [1, 0]
+    assert list(ds["schedule.0.amount"].values) == ["1.0", "6.0"]
+    radius = ds.cell_radius.max("cell")
+    # the complete run ends inflated at its 15 cm radius (the scene's cell_radius)
+    assert float(radius.sel(run=0).isel(time=-1)) == pytest.approx(0.15, rel=0.02)
+    # r grows as m^(1/3): 25 cm is reached at (25/15)^3 / 6 = 0.77 of the 1 s ramp, so the
+    # failed run has samples up to 0.75 s and NaN after (outer join in time)
+    failed = radius.sel(run=1)
+    last = float(failed.elapsed_time[failed.notnull()][-1])
+    assert last == pytest.approx(0.75, abs=0.01) and bool(failed.isnull()[-1])
+
+
+def test_dask_local_cluster_gives_the_process_pool_results(tmp_path):
+    pytest.importorskip("distributed", reason="dask.distributed is the optional 'dask' extra")
+    pool_done, pool_out = sweep(tmp_path / "pool", "--workers", "2")
+    dask_done, dask_out = sweep(tmp_path / "dask", "--scheduler", "local", "--workers", "2")
+    assert pool_done.returncode == dask_done.returncode == 1, dask_done.stderr
+    a, b = missions.open_run(pool_out / "sweep.nc"), missions.open_run(dask_out / "sweep.nc")
+    np.testing.assert_array_equal(a.complete.values, b.complete.values)
+    for name in ("node_position", "cell_radius", "cell_gas_mass"):
+        np.testing.assert_allclose(a[name].values, b[name].values, rtol=1e-12)
+
+
+def test_random_fields_are_drawn_from_recorded_seeds(tmp_path):
+    path = tmp_path / "burst.toml"
+    path.write_text(RUPTURING)
+    randoms = [parse_random("broken_cells=1")]
+    runs = plan(path, [], samples=3, seed=7, randoms=randoms)
+    assert len({r["seed"] for r in runs}) == 3
+    scene = missions.load_scene(path)
+    for run in runs:      # the same seed draws the same broken cell
+        assert run["values"] == random_overrides(scene, randoms, run["seed"])
+    out = tmp_path / "mc"
+    done = subprocess.run([sys.executable, "-m", "missions.cli", "sweep", str(path), "--samples",
+                           "3", "--seed", "7", "--random", "broken_cells=1", "--set",
+                           'scene.duration="0.5 s"', "-o", str(out), "--quiet"],
+                          capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr
+    ds = xr.open_dataset(out / "sweep.nc")
+    assert list(ds.seed.values) == [r["seed"] for r in runs]
+    for k, run in enumerate(runs):
+        broken = int(run["values"]["structure.kinds"].split("[")[2].split("]")[0])
+        one = xr.open_dataset(next(out.glob(f"burst__{k:03d}__*.nc")))
+        assert list(one.cell_kind.values).count("broken") == 1
+        assert one.cell_kind.values[broken] == "broken"
+
+
+def test_attitude_error_and_srp_spread_give_valid_scenes():
+    scene = missions.load_scene("apophis_flyby")
+    draws = random_overrides(scene, [parse_random("attitude_error=2 deg"),
+                                     parse_random("srp_spread=0.1")], 3)
+    loaded = missions.load_scene("apophis_flyby", [f"{k}={v}" for k, v in draws.items()])
+    assert np.linalg.norm(loaded.orbit["attitude_offset"]) < np.radians(2.0) * 6
+    assert loaded.effects["srp"]["pressure"] != scene.effects["srp"]["pressure"]
+    with pytest.raises(Exception, match="attitude_error needs an \\[orbit\\] scene"):
+        random_overrides(missions.load_scene("single_cell"), [parse_random("attitude_error=1 deg")], 1)
