@@ -140,11 +140,21 @@ def run_one(scene_ref, overrides):
         return None, False, f"{type(error).__name__}: {error}"
 
 
+def _single_threaded_worker():
+    """Process-pool initializer: one BLAS/OpenMP thread per worker, so that N workers
+    use N cores instead of oversubscribing them (Dask's nanny sets the same through
+    OMP_NUM_THREADS and friends before its workers start)."""
+    from threadpoolctl import threadpool_limits
+
+    threadpool_limits(1)
+
+
 @contextmanager
 def executor(workers=None, scheduler=None):
     """The executor of the runs: a process pool of ``workers``, or a Dask cluster's."""
     if scheduler is None:
-        with ProcessPoolExecutor(max_workers=workers or os.cpu_count()) as pool:
+        with ProcessPoolExecutor(max_workers=workers or os.cpu_count(),
+                                 initializer=_single_threaded_worker) as pool:
             yield pool
         return
     try:
