@@ -66,3 +66,34 @@ def test_import_missions_is_light_and_lists_its_api():
         assert name in out[0]
     with pytest.raises(AttributeError, match="no attribute 'nonexistent'"):
         missions.nonexistent
+
+
+def readme_commands(heading):
+    """The commands of the first ```bash block after ``## heading``, comments dropped."""
+    import shlex
+
+    section = README.read_text().split(f"## {heading}\n", 1)[1]
+    block = re.search(r"```bash\n(.*?)```", section, re.S).group(1)
+    return [shlex.split(line, comments=True) for line in block.splitlines() if line.strip()]
+
+
+def test_readme_report_export_and_sweep_commands_run_as_written(tmp_path):
+    """Each command of the README's block, with ``missions`` run as ``python -m
+    missions.cli`` (the checkout is not installed here)."""
+    import xarray as xr
+
+    commands = readme_commands("Reports, ParaView, sweeps")
+    assert [c[:2] for c in commands] == [["missions", "run"]] * 2 + [["missions", "report"]] * 2 \
+        + [["missions", "export"], ["missions", "sweep"]]
+    root = Path(__file__).resolve().parents[1]
+    for command in commands:
+        done = subprocess.run([sys.executable, "-m", "missions.cli", *command[1:]], cwd=tmp_path,
+                              capture_output=True, text=True, timeout=600,
+                              env={**__import__("os").environ, "PYTHONPATH": str(root)})
+        assert done.returncode == 0, (command, done.stderr)
+    html = (tmp_path / "beams.html").read_text()
+    assert html.count("<img") >= 5 and "http" not in html.split("<body>")[1]
+    assert (tmp_path / "beam_x_vtk" / "faces.pvd").is_file()
+    with xr.open_dataset(tmp_path / "beam_sweep" / "sweep.nc") as ds:
+        assert ds.sizes["run"] == 4 and list(ds.complete.values) == [1, 1, 1, 1]
+        assert len(set(ds.seed.values)) == 2
