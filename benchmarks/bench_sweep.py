@@ -56,11 +56,13 @@ def main():
              "16 samples of a 1° attitude error, local process pool, on this 2-core machine "
              "(shared with other jobs).", "",
              f"| leg | 1 worker: wall (s) | CPU (s) | load | {args.workers} workers: wall (s) "
-             "| CPU (s) | load | wall ratio |", "|---|---|---|---|---|---|---|---|"]
+             "| CPU (s) | load | wall ratio | cores used, 1 / N workers |",
+             "|---|---|---|---|---|---|---|---|---|"]
     lines += [f"| {k + 1} | {s[0]:.1f} | {s[1]:.1f} | {s[2]:.1f} | {p[0]:.1f} | {p[1]:.1f} "
-              f"| {p[2]:.1f} | {p[0] / s[0]:.3f} |" for k, (s, p) in enumerate(rows)]
+              f"| {p[2]:.1f} | {p[0] / s[0]:.3f} | {s[1] / s[0]:.2f} / {p[1] / p[0]:.2f} |"
+              for k, (s, p) in enumerate(rows)]
     lines += ["", "load: the machine's 1-minute load average when the leg started (2 cores); "
-              "CPU: user + system time of the worker processes."]
+              "CPU: user + system time of the worker processes; cores used: CPU / wall."]
     Path(__file__).with_name("sweep.md").write_text("\n".join(lines) + "\n")
 
 

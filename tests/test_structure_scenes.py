@@ -8,6 +8,7 @@ import pytest
 import xarray as xr
 
 from missions.api import run_scene
+from missions.output.dataset import restore_labels
 from missions.scenario.loading import load_scene
 from structure.cells import cell_properties
 from missions.run.build import cell_design
@@ -16,7 +17,7 @@ from missions.run.build import cell_design
 def run(name, tmp_path, *overrides):
     scene = load_scene(name, overrides)
     result = run_scene(scene, tmp_path / f"{scene.name}.nc", quiet=True)
-    return scene, result, xr.open_dataset(result.path, decode_times=False)
+    return scene, result, restore_labels(xr.open_dataset(result.path, decode_times=False))
 
 
 @pytest.fixture(scope="module")
