@@ -20,7 +20,7 @@ RADIAL_COS = 0.99
 
 def time_axis(runs):
     """(scale, unit) for the time axes: s below 10 min, min below 3 h, else h."""
-    longest = max(float(ds.elapsed_time[-1]) for _, ds in runs if "elapsed_time" in ds.coords)
+    longest = max([float(elapsed(ds)[-1]) for _, ds in runs if ds.sizes.get("time")] or [0.0])
     if longest >= 3 * 3600.0:
         return 3600.0, "h"
     return (60.0, "min") if longest >= 600.0 else (1.0, "s")

@@ -98,7 +98,7 @@ def _summary(ds, stem) -> dict:
     out = {"scene": ds.attrs.get("scene_name", stem), "complete": ds.attrs.get("complete", "?")}
     settings = json.loads(ds.attrs.get("solver_settings", "{}") or "{}")
     stats = settings.get("statistics", {})
-    t = np.asarray(ds.time.values, float) if "time" in ds.sizes else None
+    t = np.asarray(ds.time.values, float) if ds.sizes.get("time") else None
     if t is not None:
         out["simulated time (s)"] = f"{t[-1] - t[0]:.6g}"
     if "wall_time" in ds:
