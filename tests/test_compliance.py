@@ -1,5 +1,6 @@
 """Run datasets read cleanly by a standard tool: the IOOS compliance-checker
-(CF-1.11 and ACDD-1.3) on short runs of an Earth and an asteroid scene."""
+(CF-1.11 and ACDD-1.3) on short runs of an Earth orbit, an asteroid flyby, a
+shape-control and a study scene."""
 
 import json
 
@@ -26,16 +27,20 @@ def high_priority_failures(path, tmp_path):
             for test, r in results.items()}
 
 
-@pytest.mark.parametrize("scene, duration", [("leo_beam_x", "100 s"),
-                                             ("apophis_flyby", "50 s")])
-def test_compliance_checker_finds_no_high_priority_failure(scene, duration, tmp_path):
+@pytest.mark.parametrize("scene, overrides", [
+    ("leo_beam_x", ['scene.duration="100 s"']),                       # Earth orbit, attitude
+    ("apophis_flyby", ['scene.duration="50 s"']),                     # shadow, SRP
+    ("sphere_control", ["control.cycles=2", 'scene.duration="2 s"']),  # control, optics
+    ("isede_beam", []),                                               # a study's table
+])
+def test_compliance_checker_finds_no_high_priority_failure(scene, overrides, tmp_path):
     """No CF-1.11 high-priority failure. ACDD-1.3 rates standard_name "highly
     recommended" on every data variable, but the CF standard-name table has none
     for most of ours (cell gas mass, node position in the structure frame, ...)
     and an invented one would be a CF error: that is the only ACDD finding
     allowed, and only for variables the registry gives no standard_name."""
     path = tmp_path / f"{scene}.nc"
-    ds = missions.run(scene, overrides=[f'scene.duration="{duration}"'], output=path)
+    ds = missions.run(scene, overrides=overrides, output=path)
     failures = high_priority_failures(path, tmp_path)
     assert failures["cf:1.11"] == []
     for name, messages in failures["acdd:1.3"]:
