@@ -34,7 +34,7 @@ class _CallableRunPackage(types.ModuleType):
         return api.run(scene, overrides=overrides, output=output, progress=progress)
 
 
-# The sub-package has no __init__ (a namespace package): importing it imports nothing else.
+# The sub-package's __init__.py is empty: importing it imports nothing else.
 run = importlib.import_module("missions.run")
 run.__class__ = _CallableRunPackage
 
