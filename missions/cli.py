@@ -242,7 +242,8 @@ def _parser():
     sub.set_defaults(handler=_cmd_accuracy)
 
     sub = commands.add_parser("report", help="orbit-attitude comparison report of datasets")
-    sub.add_argument("datasets", nargs="+", metavar="RUN.nc")
+    sub.add_argument("datasets", nargs="+", metavar="RUN.nc",
+                     help="run datasets, and missions accuracy tables (.csv) to include")
     sub.add_argument("-o", "--output", metavar="PATH",
                      help="write the report here: X.html (self-contained, with figures) or X.md "
                           "(tables); without -o the Markdown goes to standard output")

@@ -183,3 +183,36 @@ def test_report_renders_in_headless_chromium(html_reports, report, tmp_path):
     count = len(parser.sources)
     assert count >= 4
     assert f'data-loaded="{count}/{count}"' in dom
+
+
+def test_accuracy_tables_get_their_rows_and_plot(tmp_path):
+    """A ``missions accuracy`` CSV (columns as missions.studies.accuracy writes them) and
+    the PNG beside it: the rows appear in the Markdown and HTML reports, the plot embedded."""
+    import csv
+
+    from PIL import Image
+
+    from missions.studies.accuracy import COLUMNS
+
+    table = tmp_path / "sheet_accuracy.csv"
+    with open(table, "w", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=COLUMNS, restval="")
+        writer.writeheader()
+        writer.writerow({"label": "reference alpha tol=1e-07 m", "wall_time_s": 4.5312,
+                         "position_max_m": 0.0, "note": "reference"})
+        writer.writerow({"label": "alpha tol=1e-03 m", "wall_time_s": 0.7264,
+                         "position_max_m": 1.5126e-4, "final_shape_m": 6.08e-5})
+    Image.new("RGB", (400, 300), "white").save(table.with_suffix(".png"))
+    md, page = tmp_path / "a.md", tmp_path / "a.html"
+    for out in (md, page):
+        done = subprocess.run([sys.executable, "-m", "missions.cli", "report", str(table), "-o",
+                               str(out)], capture_output=True, text=True, timeout=120)
+        assert done.returncode == 0, done.stderr
+    rows = [_cells(line) for line in md.read_text().splitlines() if line.startswith("| ")]
+    assert rows[1][:3] == ["reference alpha tol=1e-07 m", "4.53", "0"]
+    assert rows[2][:4] == ["alpha tol=1e-03 m", "0.726", "0.000151", "6.08e-05"]
+    parser = _Images()
+    parser.feed(page.read_text())
+    assert parser.headings == ["Accuracy"]
+    [image] = _decoded_images(parser.sources)
+    assert image.size == (400, 300)

@@ -5,7 +5,8 @@ A headline table (one column per run; each figure says what it is relative
 to), the scenario fields that differ between the runs, and — in HTML — the
 figures of :mod:`missions.output.figures`, runs overlaid, one section per
 kind of result the runs hold (orbit, attitude, environment, structure,
-control). The HTML file is self-contained: figures are embedded as base64
+control), and for ``missions accuracy`` tables (``.csv``) among the inputs, their
+rows and the work–precision plot written beside them. The HTML file is self-contained: figures are embedded as base64
 PNG, there is no script and no network access. Rows and sections for what a
 dataset lacks are left out: absent effects are absent, not zero.
 
@@ -185,6 +186,34 @@ def scenario_diff(datasets) -> list[tuple[str, list[str]]]:
     return rows
 
 
+#: Columns of a ``missions accuracy`` table shown in the report, with their headings.
+ACCURACY_COLUMNS = (("label", "setting"), ("wall_time_s", "wall time (s)"),
+                    ("position_max_m", "max position error (m)"),
+                    ("final_shape_m", "final shape error (m)"), ("note", "note"))
+
+
+def accuracy_rows(path) -> list[tuple[str, list[str]]]:
+    """The rows of a ``missions accuracy`` CSV table (the reference first), as
+    (setting, [wall time, errors, note]); numbers to 3 significant digits."""
+    import csv
+
+    def cell(text):
+        try:
+            return f"{float(text):.3g}"
+        except ValueError:
+            return text
+
+    with open(path, newline="") as handle:
+        rows = list(csv.DictReader(handle))
+    return [(row["label"], [cell(row[key]) for key, _ in ACCURACY_COLUMNS[1:]]) for row in rows]
+
+
+def _split(paths):
+    """(run datasets, accuracy tables) among the report's inputs."""
+    tables = [p for p in paths if Path(p).suffix.lower() == ".csv"]
+    return [p for p in paths if p not in tables], tables
+
+
 def _table_rows(columns):
     rows = list(dict.fromkeys(k for col in columns for k in col))
     return [(row, [c.get(row, "") for c in columns]) for row in rows]
@@ -204,9 +233,17 @@ def _markdown_table(header, rows) -> list[str]:
 
 
 def markdown(paths) -> str:
-    """The headline table of the datasets ``paths`` and their scenario diff (Markdown)."""
+    """The headline table of the datasets ``paths`` and their scenario diff, then the
+    tables of any ``missions accuracy`` CSV among them (Markdown)."""
+    paths, tables = _split(paths)
+    lines = []
+    for table in tables:
+        lines += [f"Accuracy study {Path(table).name}:", ""]
+        lines += _markdown_table([h for _, h in ACCURACY_COLUMNS], accuracy_rows(table)) + [""]
+    if not paths:
+        return "\n".join(lines)
     names = [Path(p).name for p in paths]
-    lines = _markdown_table(["", *names], _table_rows([summary(p) for p in paths]))
+    lines += _markdown_table(["", *names], _table_rows([summary(p) for p in paths]))
     if len(paths) > 1:
         datasets = [open_dataset(p) for p in paths]
         diff = scenario_diff(datasets)
@@ -235,12 +272,14 @@ def html_report(paths, title="Run report") -> str:
     """The self-contained HTML report of the datasets ``paths``."""
     from missions.output import figures
 
+    paths, tables = _split(paths)
     names = [Path(p).name for p in paths]
     datasets = [open_dataset(p) for p in paths]
     try:
         columns = [_summary(ds, Path(p).stem) for ds, p in zip(datasets, paths)]
-        parts = [f"<h1>{html.escape(title)}</h1>", "<h2>Headline</h2>",
-                 _html_table(["", *names], _table_rows(columns))]
+        parts = [f"<h1>{html.escape(title)}</h1>"]
+        if paths:
+            parts += ["<h2>Headline</h2>", _html_table(["", *names], _table_rows(columns))]
         if len(paths) > 1:
             diff = scenario_diff(datasets)
             parts += ["<h2>Scenario fields that differ</h2>",
@@ -257,6 +296,17 @@ def html_report(paths, title="Run report") -> str:
                                   f'src="data:image/png;base64,{data}"></figure>')
             if images:
                 parts += [f"<h2>{section}</h2>", *images]
+        if tables:
+            parts.append("<h2>Accuracy</h2>")
+        for table in tables:
+            parts += [f"<h3>{html.escape(Path(table).name)}</h3>",
+                      _html_table([h for _, h in ACCURACY_COLUMNS], accuracy_rows(table))]
+            plot = Path(table).with_suffix(".png")      # written beside it by missions accuracy
+            if plot.is_file():
+                data = base64.b64encode(plot.read_bytes()).decode("ascii")
+                parts.append(f'<figure><figcaption>Work–precision: wall time against the '
+                             f'error from the reference</figcaption><img alt="work-precision '
+                             f'plot" src="data:image/png;base64,{data}"></figure>')
     finally:
         for ds in datasets:
             ds.close()
