@@ -1,6 +1,10 @@
 """The Python entry point of a run (and of ``missions run``): build a scene's
-simulation, run it with a progress bar, and write its dataset — complete, or marked incomplete with the reason when the run
-ends early (a rupture, a failed step, a collision): what ran is never lost.
+simulation, run it with a progress bar, and return or write its dataset —
+complete, or marked incomplete with the reason when the run ends early (a
+rupture, a failed step, a collision, Ctrl-C): what ran is never lost.
+
+``missions.run(scene)`` returns the dataset in memory, ``missions.open_run``
+reads one back with its labels, :func:`run_scene` is ``missions run``.
 """
 
 from __future__ import annotations
@@ -95,17 +99,29 @@ def check_output_path(output_path, scene):
                             f"{error.strerror or error}") from None
 
 
-def run_scene(scene, output_path, quiet=False) -> RunResult:
-    """Run ``scene`` and write its dataset to ``output_path``.
+@dataclass
+class RunOutcome:
+    """A run recorded in memory: its samples, the solver settings used (with the
+    run's ``statistics``), and whether it reached its end."""
 
-    The path is checked first (:func:`check_output_path`).  Physically
-    impossible requests and failed steps (:class:`StructureError`,
-    :class:`OrbitError`) end the run early: the dataset holds every sample
-    computed so far and ``complete = "false: <reason>"``.  So does SIGINT
-    (Ctrl-C) or SIGTERM, with ``complete = "false: interrupted at t = … s"``
-    (the last sample) and ``RunResult.interrupted`` set.
+    recorder: Recorder
+    settings: dict
+    complete: bool
+    reason: str | None
+    statistics: dict | None
+    interrupted: bool = False
+    ruptures: tuple = ()
+
+
+def record_scene(scene, quiet=True) -> RunOutcome:
+    """Run ``scene`` into a :class:`Recorder` without writing anything.
+
+    Physically impossible requests and failed steps (:class:`StructureError`,
+    :class:`OrbitError`) end the run early: the recorder holds every sample
+    computed so far and ``complete`` is ``False`` with the ``reason``.  So does
+    SIGINT (Ctrl-C) or SIGTERM, with ``reason = "interrupted at t = … s"`` (the
+    last sample) and ``interrupted`` set.
     """
-    check_output_path(output_path, scene)
     recorder = Recorder()
     settings, sim = {}, None
     complete, reason, interrupted = True, None, False
@@ -135,5 +151,69 @@ def run_scene(scene, output_path, quiet=False) -> RunResult:
         ruptures = tuple(structure.cells.ruptures)
     if stats:
         settings = {**settings, "statistics": stats}
-    recorder.write(output_path, scene, settings, complete=complete, reason=reason)
-    return RunResult(str(output_path), complete, reason, stats, interrupted, ruptures)
+    return RunOutcome(recorder, settings, complete, reason, stats, interrupted, ruptures)
+
+
+def run_scene(scene, output_path, quiet=False) -> RunResult:
+    """Run ``scene`` (:func:`record_scene`) and write its dataset to ``output_path``,
+    complete or marked ``complete = "false: <reason>"``.  The path is checked
+    before anything is computed (:func:`check_output_path`)."""
+    check_output_path(output_path, scene)
+    outcome = record_scene(scene, quiet)
+    outcome.recorder.write(output_path, scene, outcome.settings, complete=outcome.complete,
+                           reason=outcome.reason)
+    return RunResult(str(output_path), outcome.complete, outcome.reason, outcome.statistics,
+                     outcome.interrupted, outcome.ruptures)
+
+
+def load_scene(scene, overrides=()):
+    """A validated :class:`~missions.scenario.loading.Scene` from a built-in name
+    (``"leo_beam_x"``) or a ``.toml`` path, with ``"KEY=VALUE"`` overrides applied;
+    a Scene passed in is returned as it is (``overrides`` must then be empty)."""
+    from missions.scenario.loading import Scene, load_scene as load
+
+    if isinstance(scene, Scene):
+        if tuple(overrides):
+            raise ScenarioError(scene.name, (), "overrides apply to a scene name or path; "
+                                "pass them to load_scene(name, overrides) instead")
+        return scene
+    return load(scene, overrides)
+
+
+def run(scene, *, overrides=(), output=None, progress=False):
+    """Run a scene and return its dataset in memory (an :class:`xarray.Dataset`).
+
+    Parameters
+    ----------
+    scene : str, os.PathLike or Scene
+        A built-in scene name, a ``.toml`` path or a loaded scene.
+    overrides : iterable of str
+        ``"KEY=VALUE"`` field overrides, as ``missions run --set``.
+    output : str or os.PathLike, optional
+        Also write the dataset there (netCDF4); nothing is written without it.
+    progress : bool
+        Show a progress bar.
+
+    A run ended early by a failed step returns what ran, with the attribute
+    ``complete = "false: <reason>"`` (as ``missions run``).
+    """
+    scene = load_scene(scene, overrides)
+    if output is not None:
+        check_output_path(output, scene)
+    outcome = record_scene(scene, quiet=not progress)
+    if output is not None:
+        outcome.recorder.write(output, scene, outcome.settings, complete=outcome.complete,
+                               reason=outcome.reason)
+    return outcome.recorder.to_dataset(scene, outcome.settings, complete=outcome.complete,
+                                       reason=outcome.reason)
+
+
+def open_run(path):
+    """Open a run dataset written by ``missions run`` with its component labels
+    restored as coordinates, so ``ds.node_position.sel(xyz="z")`` works
+    (see :func:`missions.output.dataset.restore_labels`)."""
+    import xarray as xr
+
+    from missions.output.dataset import restore_labels
+
+    return restore_labels(xr.open_dataset(path, engine="netcdf4"))
