@@ -32,7 +32,7 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from .errors import IntegrationFailed, InvalidInput
-from .model import State, StructuralModel, kinetic_energy
+from .model import State, StructuralModel
 from .rotations import best_fit_rotation
 
 
@@ -114,6 +114,7 @@ class GeneralizedAlpha:
         self.length_scale = float(np.max(model.frame.reference_lengths))
         self._lu = None
         self._lu_h = None
+        self._lu_state = None
         self._refresh = True
         self.dissipated = 0.0
         self._fixed = np.ones(model.frame.n_dof, dtype=bool)
@@ -125,18 +126,17 @@ class GeneralizedAlpha:
         """Start afresh from the current state (after a velocity jump or a change of loads):
         accelerations from the equation of motion, ``M ä = f_ext - f_int - alpha M v``."""
         model = self.model
-        M = model.mass_matrix(self.t)
+        M = model.mass_matrix(self.t, self.state)
         ev = self._evaluate(self.t, self.state, tangent=False)
-        r = self._residual(self.t, self.state, M, np.zeros(model.frame.n_dof), ev)
+        r = self._residual(self.t, self.state, np.zeros(model.frame.n_dof), ev)
         acc = np.zeros(model.frame.n_dof)
         free = model.free
         acc[free] = spla.spsolve(M[free][:, free].tocsc(), -r[free])
         self.acc = acc          # true acceleration ä_n
         self.a = acc.copy()     # algorithmic acceleration a_n
         self.strain_energy = ev.strain_energy
-        self.kinetic_energy = kinetic_energy(M, self.state.v)
-        v = self.state.v.ravel()
-        self._power = ev.damping_power + model.alpha * float(v @ (M @ v))
+        self.kinetic_energy = model.kinetic_energy(self.t, self.state)
+        self._power = ev.damping_power + 2.0 * model.alpha * self.kinetic_energy
         self._mean_L0 = float(np.mean(model.sections(self.t).L0))
         self._refresh = True
 
@@ -145,13 +145,13 @@ class GeneralizedAlpha:
         self.stats.force_evaluations += 1
         return self.model.evaluate(t, state, tangent=tangent)
 
-    def _residual(self, t, state, M, acc, ev):
-        """``M ä + alpha M v + f_int - f_ext`` (n*6)."""
-        v = state.v.ravel()
-        r = M @ acc + ev.f_int - self.model.external_force(t, state)
-        if self.model.alpha:
-            r += self.model.alpha * (M @ v)
-        return r
+    def _residual(self, t, state, acc, ev):
+        """``M(q) (ä + alpha v) + g(q, v) + f_int - f_ext`` (n*6), the inertia of
+        :meth:`StructuralModel.inertial_force` with the mass-proportional damping."""
+        model = self.model
+        if model.alpha:
+            acc = acc + model.alpha * state.v.ravel()
+        return model.inertial_force(t, state, acc) + ev.f_int - model.external_force(t, state)
 
     def _factorize(self, t, state, M, h):
         self.stats.force_evaluations += 1
@@ -170,6 +170,7 @@ class GeneralizedAlpha:
                              diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
         self._lu_h = h
         self._lu_x = state.x.copy()
+        self._lu_state = state
         self._refresh = False
         self.stats.factorizations += 1
         return ev
@@ -181,7 +182,10 @@ class GeneralizedAlpha:
         free = model.free
         bp = (1.0 - self.am) / (h * h * self.beta * (1.0 - self.af))
         gp = self.gamma / (h * self.beta)
-        M = model.mass_matrix(t1)
+        # the mass of the last factorisation's configuration (cached while the sections
+        # stay): it serves Newton's matrix, the rigid split and the predictor; the
+        # residual takes the inertia at the trial state
+        M = model.mass_matrix(t1, self._lu_state or self.state)
         dq, acc1, v1 = self._predictor(h, t1, M)
         if self._lu is None or self._refresh or not np.isclose(self._lu_h, h, rtol=1e-9, atol=0.0):
             trial = model.displaced(self.state, dq)
@@ -195,7 +199,7 @@ class GeneralizedAlpha:
             trial = model.displaced(self.state, dq)
             trial.v = v1.reshape(-1, 6)
             ev = self._evaluate(t1, trial, tangent=False)
-            r = self._residual(t1, trial, M, acc1, ev)[free]
+            r = self._residual(t1, trial, acc1, ev)[free]
             if not np.all(np.isfinite(r)):
                 return None
             delta = self._newton_correction(trial.x, M, r, bp + gp * model.alpha)
@@ -212,7 +216,7 @@ class GeneralizedAlpha:
                 trial = model.displaced(self.state, dq)
                 trial.v = v1.reshape(-1, 6)
                 a1 = (self.af * self.acc - self.am * self.a + (1 - self.af) * acc1) / (1.0 - self.am)
-                return trial, acc1, a1, ev, it, M
+                return trial, acc1, a1, ev, it
             if size > s.contraction * previous or it % s.refresh_after == 0:
                 self._factorize(t1, trial, M, h)
             previous = size
@@ -253,7 +257,7 @@ class GeneralizedAlpha:
         def residual(dq_, acc_, v_):
             trial = model.displaced(self.state, dq_)
             trial.v = v_.reshape(-1, 6)
-            r = self._residual(t1, trial, M, acc_, self._evaluate(t1, trial, tangent=False))
+            r = self._residual(t1, trial, acc_, self._evaluate(t1, trial, tangent=False))
             return float(np.linalg.norm(r.reshape(-1, 6)[:, :3]))
         if residual(dq_s, acc1_s, v1_s) < residual(dq, acc1, v1):
             return dq_s, acc1_s, v1_s
@@ -332,7 +336,7 @@ class GeneralizedAlpha:
                     raise IntegrationFailed(self.t, f"Newton did not converge with step {h:.3g} s "
                                             f"(minimum step {self.s.min_step:.3g} s reached)")
                 continue
-            state1, acc1, a1, ev, iters, M = result
+            state1, acc1, a1, ev, iters = result
             if self.s.adaptive:
                 err = self._error(a1, h)
                 factor = 0.9 * (self.s.tolerance / max(err, 1e-300)) ** (1.0 / 3.0)
@@ -348,16 +352,14 @@ class GeneralizedAlpha:
                     self.h = h * max(factor, 0.5)
             break
         prev_t, prev_state = self.t, self.state
-        v1 = state1.v.ravel()
-        # Energy dissipated by damping over the step (trapezoid of v·f_damp).
-        power = ev.damping_power
-        if self.model.alpha:
-            power += self.model.alpha * float(v1 @ (M @ v1))
+        kinetic = self.model.kinetic_energy(prev_t + h, state1)
+        # Energy dissipated by damping over the step (trapezoid of v·f_damp; α vᵀ M v = 2 α T).
+        power = ev.damping_power + 2.0 * self.model.alpha * kinetic
         self.dissipated += 0.5 * h * (self._power + power)
         self._power = power
         self.t, self.state, self.acc, self.a = prev_t + h, state1, acc1, a1
         self.strain_energy = ev.strain_energy
-        self.kinetic_energy = kinetic_energy(M, state1.v)
+        self.kinetic_energy = kinetic
         self.last_iterations = iters
         self.stats.steps += 1
         self._mean_L0 = float(np.mean(self.model.sections(self.t).L0))

@@ -1,4 +1,4 @@
-"""Modal analysis: ``K φ = ω² M φ`` about a configuration (SPEC §6).
+"""Modal analysis: ``K φ = ω² M φ`` about a configuration at rest.
 
 Sparse shift-invert Lanczos (``scipy.sparse.linalg.eigsh``) with a small
 negative shift, so the singular stiffness of a free structure is fine.  Modes
@@ -33,7 +33,7 @@ def natural_modes(model: StructuralModel, t: float = 0.0, state: State | None = 
     state = model.initial_state() if state is None else state
     free = model.free
     K = model.evaluate(t, state, tangent=True).K[free][:, free].tocsc()
-    M = model.mass_matrix(t)[free][:, free].tocsc()
+    M = model.mass_matrix(t, state)[free][:, free].tocsc()
     n_rigid_max = 6 if model.held_nodes.size == 0 else 0
     k = count + n_rigid_max
     if k >= len(free):

@@ -1,9 +1,12 @@
 """The structural model: a frame, its time-dependent sections, mass, damping,
 supports and loads, evaluated as residual and tangent for the solvers.
 
-Equation of motion (SPEC §6, thesis Eq. 3-4 in nonlinear form)::
+Equation of motion (thesis Eq. 3-4 in nonlinear form)::
 
-    M a + alpha M v + f_int(x, R; L0) + beta Bᵀ K_l B v = f_ext(t, x, v)
+    M(q) a + g(q, v) + alpha M(q) v + f_int(x, R; L0) + beta Bᵀ K_l B v = f_ext(t, x, v)
+
+with ``g`` the velocity-dependent inertia of a configuration-dependent mass
+(:mod:`structure.mass`; zero for the constant mass models)
 
 with ``x`` node positions and ``R`` nodal rotations in the structure frame.
 """
@@ -17,15 +20,15 @@ import numpy as np
 import scipy.sparse as sp
 
 from .assembly import SparsePattern
-from .beams import SectionProperties, consistent_mass, deformational_stiffness, lumped_mass
+from .beams import SectionProperties, deformational_stiffness
 from .corotational import (LinearKinematics, axial_geometric_tangent, corotational_kinematics,
                            element_tangent, geometric_tangent)
 from .errors import InvalidInput
 from .frame import Frame
+from .mass import DEFAULT_MASS_MODEL, MASS_MODELS
 from .rotations import exp_so3
 
 FORMULATIONS = ("corotational", "linear")
-MASS_MODELS = ("lumped", "consistent")
 
 #: A load is ``load(t, x, v) -> (n, 6)`` nodal forces (N) and moments (N m), global axes.
 Load = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
@@ -72,8 +75,10 @@ class StructuralModel:
     sections : callable ``t -> SectionProperties`` (per element, SI)
     formulation : ``"corotational"`` (objective, large rotations) or ``"linear"``
         (small displacements about the initial geometry).
-    mass : ``"lumped"`` (diagonal, isotropic nodal inertia) or ``"consistent"``
-        (thesis Eq. 3-23 in the initial element axes).
+    mass : a name of :data:`structure.mass.MASS_MODELS`: ``"corotational"`` (default;
+        objective blended consistent mass in the current element axes), ``"lumped"``
+        (diagonal, isotropic nodal inertia) or ``"consistent"`` (thesis Eq. 3-23 in
+        the initial element axes).
     damping_alpha : mass-proportional Rayleigh coefficient (1/s).
     damping_beta : stiffness-proportional coefficient (s), applied to the
         deformation rate ``B v`` so rigid motions are undamped.
@@ -82,12 +87,12 @@ class StructuralModel:
     """
 
     def __init__(self, frame: Frame, sections: Callable[[float], SectionProperties],
-                 formulation="corotational", mass="lumped", damping_alpha=0.0,
+                 formulation="corotational", mass=DEFAULT_MASS_MODEL, damping_alpha=0.0,
                  damping_beta=0.0, held_nodes: Sequence[int] = (), loads: Sequence[Load] = ()):
         if formulation not in FORMULATIONS:
             raise InvalidInput(f"formulation {formulation!r} is not one of {', '.join(FORMULATIONS)}")
         if mass not in MASS_MODELS:
-            raise InvalidInput(f"mass {mass!r} is not one of {', '.join(MASS_MODELS)}")
+            raise InvalidInput(f"mass {mass!r} is not one of {', '.join(map(repr, MASS_MODELS))}")
         if damping_alpha < 0 or damping_beta < 0:
             raise InvalidInput("damping coefficients must be non-negative")
         self.frame = frame
@@ -112,6 +117,7 @@ class StructuralModel:
         self._edge_frame0 = frame.element_frame0[first]
         self._edge_dofs = frame.element_dofs[first]
         self.pattern = SparsePattern(self._edge_dofs, frame.n_dof)
+        self._mass = MASS_MODELS[mass](self)
         self._mass_cache = None
         held = np.asarray(held_nodes, dtype=np.int64)
         fixed = np.zeros(frame.n_dof, dtype=bool)
@@ -140,49 +146,58 @@ class StructuralModel:
             rot = exp_so3(d[:, 3:]) @ state.rot
         return State(state.x + d[:, :3], rot, state.v)
 
-    # -- matrices -----------------------------------------------------------------
-    def mass_matrix(self, t: float) -> sp.csr_matrix:
-        """Global mass matrix (kg, kg m2) at time ``t``.
+    # -- inertia ------------------------------------------------------------------
+    def mass_matrix(self, t: float, state: State | None = None) -> sp.csr_matrix:
+        """Global mass matrix (kg, kg m, kg m2) at time ``t`` in configuration ``state``
+        (default: the frame's initial geometry; the constant mass models ignore it).
 
-        Cached for the sections object it was built from: a sections provider that
-        returns the same object for the same state (as :class:`CellArray` does) is
-        not asked to rebuild it.
+        Cached for the sections object (and configuration) it was built from: a
+        sections provider that returns the same object for the same state (as
+        :class:`CellArray` does) is not asked to rebuild it.
         """
         p = self.sections(t)
-        if self._mass_cache is not None and self._mass_cache[0] is p:
-            return self._mass_cache[1]
-        if self.mass_model == "lumped":
-            m, j = lumped_mass(p)
-            n = self.frame.n_nodes
-            ends = self.frame.element_nodes.T.ravel()
-            nodal = np.empty((n, 6))
-            nodal[:, :3] = np.bincount(ends, weights=np.tile(m, 2), minlength=n)[:, None]
-            nodal[:, 3:] = np.bincount(ends, weights=np.tile(j, 2), minlength=n)[:, None]
-            M = sp.diags(nodal.ravel()).tocsr()
-        else:
-            T = self._element_rotation_blocks()
-            Me = np.einsum("eji,ejk,ekl->eil", T, consistent_mass(p), T, optimize=True)
-            M = self.pattern.assemble_matrix(self._sum_over_edges(Me))
-        self._mass_cache = (p, M)
+        x = self.frame.node_xyz if state is None or self._mass.constant else state.x
+        if self._mass_cache is not None and self._mass_cache[0] is p and self._mass_cache[1] is x:
+            return self._mass_cache[2]
+        M = self._mass.matrix(p, x)
+        self._mass_cache = (p, x, M)
         return M
+
+    def inertial_force(self, t: float, state: State, acc: np.ndarray) -> np.ndarray:
+        """``M(q) acc + g(q, v)`` (n*6): the inertia force for nodal accelerations ``acc``
+        (n*6), with ``g`` the velocity terms of a configuration-dependent mass
+        (:mod:`structure.mass`; zero for the constant models).  Matrix-free."""
+        p = self.sections(t)
+        if self._mass.constant:
+            return self.mass_matrix(t) @ np.ravel(acc)
+        f = self._mass.product(p, state.x, acc)
+        g = self._mass.velocity_terms(p, state.x, state.v)
+        return f if g is None else f + g
+
+    def kinetic_energy(self, t: float, state: State) -> float:
+        """``½ vᵀ M(q) v`` (J)."""
+        v = state.v.ravel()
+        if self._mass.constant:
+            return kinetic_energy(self.mass_matrix(t), v)
+        return 0.5 * float(v @ self._mass.product(self.sections(t), state.x, v))
+
+    def momenta(self, t: float, state: State) -> tuple[np.ndarray, np.ndarray]:
+        """Linear momentum ``Σ p_x`` (kg m/s) and angular momentum about the origin
+        ``Σ (x × p_x + p_ω)`` (kg m²/s) of ``p = M(q) v``."""
+        p = (self.mass_matrix(t, state) @ state.v.ravel()).reshape(-1, 2, 3)
+        return p[:, 0].sum(0), (np.cross(state.x, p[:, 0]) + p[:, 1]).sum(0)
 
     def _sum_over_edges(self, per_element: np.ndarray) -> np.ndarray:
         """Sum per-element arrays (e, ...) over the elements sharing an edge."""
         shape = per_element.shape
         return (self._edge_sum @ per_element.reshape(shape[0], -1)).reshape((-1,) + shape[1:])
 
-    def _element_rotation_blocks(self) -> np.ndarray:
-        """``blockdiag(R0ᵀ)`` (e, 12, 12) taking global element DOF to initial local axes."""
-        R0T = np.swapaxes(self.frame.element_frame0, 1, 2)
-        T = np.zeros((self.frame.n_elements, 12, 12))
-        for k in range(4):
-            T[:, 3 * k:3 * k + 3, 3 * k:3 * k + 3] = R0T
-        return T
-
     def nodal_masses(self, t: float) -> np.ndarray:
-        """Translational mass share of each node (kg): the row sums of M's x rows."""
-        M = self.mass_matrix(t)
-        return np.asarray(M[0::6].sum(axis=1)).ravel()
+        """Translational mass share of each node (kg): the x momentum of each node when the
+        whole frame translates at 1 m/s along x, in the initial geometry."""
+        unit = np.zeros(self.frame.n_dof)
+        unit[0::6] = 1.0
+        return (self.mass_matrix(t) @ unit)[0::6]
 
     # -- internal forces ---------------------------------------------------------------
     def kinematics(self, state: State):

@@ -17,10 +17,11 @@ damping. Its time derivative is ::
 
 (``ω`` the spatial angular velocity, ``f_int`` includes the stiffness damping
 ``β Bᵀ K_l B v``; the linear formulation adds rotation vectors, ``ψ̇ = ω``).
-Held DOF keep zero rates. Rigid-body rotation is integrated exactly up to the
-integrator's tolerance, since the nodal inertia is isotropic (lumped) or in
-the initial element axes (consistent) and no gyroscopic term is modelled —
-as in :class:`structure.integrators.GeneralizedAlpha`.
+Held DOF keep zero rates. With the configuration-dependent ``corotational``
+mass (:mod:`structure.mass`) ``M = M(q)`` and its velocity terms ``g(q, v)`` join
+the right-hand side, ``M(q) v̇ = f_ext - f_int - α M v - g``; the constant models
+(``lumped``, ``consistent``) have ``g = 0``.  Rigid-body rotation is integrated
+exactly up to the integrator's tolerance.
 
 Methods ``RK45`` and ``DOP853`` are explicit (their step is bounded by the
 stability limit ``h ≲ 3/(β ω_max²)`` of the stiffness damping); ``BDF`` and
@@ -49,7 +50,7 @@ from scipy.integrate import solve_ivp
 
 from .errors import IntegrationFailed, InvalidInput
 from .integrators import Sample, SolverStats
-from .model import State, StructuralModel, kinetic_energy
+from .model import State, StructuralModel
 from .rotations import exp_so3, skew, tangent_inverse
 
 METHODS = ("RK45", "DOP853", "BDF", "Radau")
@@ -171,8 +172,7 @@ class ReferenceIntegrator:
         """Take the current ``state`` as the start of the next :meth:`advance` (after a
         velocity jump): held DOF at rest, energies of the state."""
         self.state.v.ravel()[self._fixed] = 0.0
-        M = self.model.mass_matrix(self.t)
-        self.kinetic_energy = kinetic_energy(M, self.state.v)
+        self.kinetic_energy = self.model.kinetic_energy(self.t, self.state)
         self.strain_energy = self.model.evaluate(self.t, self.state).strain_energy
 
     # -- the first-order system ----------------------------------------------------------
@@ -210,11 +210,11 @@ class ReferenceIntegrator:
         self.stats.force_evaluations += 1
         model, n = self.model, self._n
         state, psi = self._unpack(y)
-        M = model.mass_matrix(t)
+        M = model.mass_matrix(t, state)
         ev = model.evaluate(t, state)
         v = state.v.ravel()
-        Mv = M @ v
-        f = model.external_force(t, state) - ev.f_int - model.alpha * Mv
+        # α M v + g(q, v): the mass-proportional damping and the velocity terms of the inertia
+        f = model.external_force(t, state) - ev.f_int - model.inertial_force(t, state, model.alpha * v)
         omega = state.v[:, 3:]
         if model.formulation == "linear":
             psi_rate = omega
@@ -224,7 +224,7 @@ class ReferenceIntegrator:
         dy[:3 * n] = state.v[:, :3].ravel()
         dy[3 * n:6 * n] = psi_rate.ravel()
         dy[6 * n:12 * n] = self._accelerations(M, f)
-        dy[-1] = ev.damping_power + model.alpha * float(v @ Mv)
+        dy[-1] = ev.damping_power + model.alpha * float(v @ (M @ v))
         return dy
 
     def _jacobian(self, t, y):
@@ -272,10 +272,9 @@ class ReferenceIntegrator:
 
     def _sample(self, ts, y):
         state, _ = self._unpack(y)
-        M = self.model.mass_matrix(ts)
         strain = self.model.evaluate(ts, state).strain_energy
         return Sample(float(ts), state.x.copy(), state.v[:, :3].copy(),
-                      kinetic_energy(M, state.v), strain, float(y[-1]), 0)
+                      self.model.kinetic_energy(ts, state), strain, float(y[-1]), 0)
 
     def _segment(self, t_end, sample_times):
         """Integrate to ``t_end`` with no breakpoint inside; samples at ``sample_times``."""

@@ -24,7 +24,8 @@ def rod(held=(0,), beta=0.0):
     one = np.ones(1)
     p = SectionProperties(E * one, 0.4e6 * one, A * one, 1e-9 * one, 1e-9 * one, 2e-9 * one,
                           L * one, RHO * A * L * one)
-    return StructuralModel(chain(1, L), lambda t: p, damping_beta=beta, held_nodes=held)
+    return StructuralModel(chain(1, L), lambda t: p, mass="lumped", damping_beta=beta,
+                           held_nodes=held)
 
 
 @pytest.mark.parametrize("method, rtol", [("RK45", 1e-7), ("DOP853", 1e-9), ("BDF", 1e-7),
