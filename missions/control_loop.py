@@ -158,7 +158,7 @@ class ControlSimulation:
                "control": "velocity PID on the local curvature error", "settle": self.settle,
                "period_s": self.period, "cycles": c["cycles"], "gains": dict(c["gains"]),
                "sensitivity_m_per_kg": self.sensitivity,
-               "formulation": self.structure.model.formulation}
+               "formulation": self.structure.model.formulation.name}
         if self.settle == "dynamic":
             s = alpha_settings(self.scene)
             out.update(rho_inf=s.rho_inf, adaptive=s.adaptive, step_s=s.step,

@@ -413,7 +413,7 @@ class OrbitSimulation(StructureSimulation):
         model = structure.model
         state = model.initial_state(structure.lattice.frame.node_xyz @ Q0.T)
         rotated = not np.allclose(Q0, np.eye(3))
-        if rotated and model.formulation == "linear":
+        if rotated and not model.formulation.objective:
             raise ScenarioError(scene.path, "orbit.attitude", "a turned initial lattice needs "
                                 "formulation = 'corotational'")
         if rotated:

@@ -90,7 +90,7 @@ class FoldSweep:
         return static_structure_variables(self.structure)
 
     def solver_settings(self) -> dict:
-        return {"integrator": "static", "formulation": self.structure.model.formulation,
+        return {"integrator": "static", "formulation": self.structure.model.formulation.name,
                 "study": "fold_sweep", "continuation": "along the actuator ramp"}
 
     def statistics(self) -> dict:

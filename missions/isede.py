@@ -72,7 +72,7 @@ class IsedeCombinations:
         return static_structure_variables(self.structure)
 
     def solver_settings(self) -> dict:
-        return {"integrator": "static", "formulation": self.structure.model.formulation,
+        return {"integrator": "static", "formulation": self.structure.model.formulation.name,
                 "study": "isede_combinations", "load_steps": 4}
 
     def statistics(self) -> dict:

@@ -85,7 +85,7 @@ class StructureSimulation:
 
     def solver_settings(self) -> dict:
         model, solver = self.structure.model, self.scene.solver
-        common = {"formulation": model.formulation, "mass": model.mass_model}
+        common = {"formulation": model.formulation.name, "mass": model.mass_model}
         if isinstance(self.integrator, ReferenceIntegrator):
             return {"integrator": f"solve_ivp {solver['integrator']}", "rtol": solver["rtol"],
                     "atol": solver["atol"], **common}

@@ -33,7 +33,6 @@ import scipy.sparse.linalg as spla
 
 from .errors import IntegrationFailed, InvalidInput
 from .model import State, StructuralModel
-from .rotations import best_fit_rotation
 
 
 @dataclass
@@ -284,13 +283,7 @@ class GeneralizedAlpha:
             return self._lu.solve(-r)
         n = len(x)
         m = M.diagonal().reshape(n, 6)[:, 0]
-        if self.model.formulation == "linear":
-            # the linear model's rigid motions are those of its reference geometry, and its
-            # stiffness does not turn with the nodes
-            x = self.model.frame.node_xyz
-            Q = np.eye(3)
-        else:
-            Q = best_fit_rotation(self._lu_x, x, m)
+        x, Q = self.model.formulation.rigid_motion_frame(self.model.frame, self._lu_x, x, m)
         rel = x - (m[:, None] * x).sum(0) / m.sum()
         phi = np.zeros((n, 6, 6))
         for k in range(6):

@@ -21,14 +21,11 @@ import scipy.sparse as sp
 
 from .assembly import SparsePattern
 from .beams import SectionProperties, deformational_stiffness
-from .corotational import (LinearKinematics, axial_geometric_tangent, corotational_kinematics,
-                           element_tangent, geometric_tangent)
+from .corotational import element_tangent
 from .errors import InvalidInput
+from .formulations import DEFAULT_FORMULATION, FORMULATIONS, GEOMETRIC_TANGENTS
 from .frame import Frame
 from .mass import DEFAULT_MASS_MODEL, MASS_MODELS
-from .rotations import exp_so3
-
-FORMULATIONS = ("corotational", "linear")
 
 #: A load is ``load(t, x, v) -> (n, 6)`` nodal forces (N) and moments (N m), global axes.
 Load = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
@@ -38,9 +35,10 @@ Load = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
 class State:
     """Configuration and velocity of all nodes.
 
-    ``x`` (n, 3) positions (m); ``rot`` nodal rotations, (n, 3, 3) matrices for the
-    corotational model or (n, 3) additive rotation vectors (rad) for the linear
-    one; ``v`` (n, 6) translational (m/s) and angular (rad/s) velocities.
+    ``x`` (n, 3) positions (m); ``rot`` nodal rotations in the representation owned
+    by the model's formulation (:mod:`structure.formulations`: (n, 3, 3) matrices for
+    ``Corotational``, (n, 3) additive rotation vectors (rad) for ``Linear``); ``v``
+    (n, 6) translational (m/s) and angular (rad/s) velocities.
     """
 
     x: np.ndarray
@@ -73,8 +71,9 @@ class StructuralModel:
     ----------
     frame : Frame
     sections : callable ``t -> SectionProperties`` (per element, SI)
-    formulation : ``"corotational"`` (objective, large rotations) or ``"linear"``
-        (small displacements about the initial geometry).
+    formulation : a strategy of :mod:`structure.formulations` or its name in
+        :data:`~structure.formulations.FORMULATIONS`: ``"corotational"`` (objective,
+        large rotations) or ``"linear"`` (small displacements about the initial geometry).
     mass : a name of :data:`structure.mass.MASS_MODELS`: ``"corotational"`` (default;
         objective blended consistent mass in the current element axes), ``"lumped"``
         (diagonal, isotropic nodal inertia) or ``"consistent"`` (thesis Eq. 3-23 in
@@ -87,10 +86,13 @@ class StructuralModel:
     """
 
     def __init__(self, frame: Frame, sections: Callable[[float], SectionProperties],
-                 formulation="corotational", mass=DEFAULT_MASS_MODEL, damping_alpha=0.0,
+                 formulation=DEFAULT_FORMULATION, mass=DEFAULT_MASS_MODEL, damping_alpha=0.0,
                  damping_beta=0.0, held_nodes: Sequence[int] = (), loads: Sequence[Load] = ()):
-        if formulation not in FORMULATIONS:
-            raise InvalidInput(f"formulation {formulation!r} is not one of {', '.join(FORMULATIONS)}")
+        if isinstance(formulation, str):
+            if formulation not in FORMULATIONS:
+                raise InvalidInput(f"formulation {formulation!r} is not one of "
+                                   f"{', '.join(FORMULATIONS)}")
+            formulation = FORMULATIONS[formulation]
         if mass not in MASS_MODELS:
             raise InvalidInput(f"mass {mass!r} is not one of {', '.join(map(repr, MASS_MODELS))}")
         if damping_alpha < 0 or damping_beta < 0:
@@ -125,26 +127,21 @@ class StructuralModel:
             fixed[(6 * held[:, None] + np.arange(6)).ravel()] = True
         self.free = np.flatnonzero(~fixed)
         self.held_nodes = held
-        if formulation == "linear":
-            self._linear = LinearKinematics(self._edge_frame0, frame.reference_lengths[first])
+        self._kinematics = formulation.element_kinematics(
+            frame, self._edge_nodes, self._edge_frame0, self._edge_dofs, frame.reference_lengths[first])
 
     # -- states -------------------------------------------------------------------
     def initial_state(self, x=None) -> State:
         """State at rest in configuration ``x`` (default: the frame's nodes)."""
         n = self.frame.n_nodes
         x = self.frame.node_xyz.copy() if x is None else np.array(x, dtype=float)
-        rot = np.zeros((n, 3)) if self.formulation == "linear" else np.tile(np.eye(3), (n, 1, 1))
-        return State(x, rot, np.zeros((n, 6)))
+        return State(x, self.formulation.identity_rotations(n), np.zeros((n, 6)))
 
     def displaced(self, state: State, dq: np.ndarray) -> State:
         """Configuration updated by a DOF increment ``dq`` (n*6): translations added,
-        rotations composed with ``exp(dw)`` (corotational) or added (linear)."""
+        rotations composed by the formulation (``exp(dw) R`` or ``ψ + dw``)."""
         d = dq.reshape(-1, 6)
-        if self.formulation == "linear":
-            rot = state.rot + d[:, 3:]
-        else:
-            rot = exp_so3(d[:, 3:]) @ state.rot
-        return State(state.x + d[:, :3], rot, state.v)
+        return State(state.x + d[:, :3], self.formulation.compose(state.rot, d[:, 3:]), state.v)
 
     # -- inertia ------------------------------------------------------------------
     def mass_matrix(self, t: float, state: State | None = None) -> sp.csr_matrix:
@@ -202,10 +199,7 @@ class StructuralModel:
     # -- internal forces ---------------------------------------------------------------
     def kinematics(self, state: State):
         """Kinematics of every edge with rest length 0: ``d[:, 0]`` is the chord length."""
-        if self.formulation == "linear":
-            u = np.concatenate([state.x - self.frame.node_xyz, state.rot], axis=1).ravel()
-            return self._linear(u[self._edge_dofs], 0.0)
-        return corotational_kinematics(state.x, state.rot, self._edge_nodes, self._edge_frame0, 0.0)
+        return self._kinematics(state)
 
     def evaluate(self, t: float, state: State, tangent: bool = False,
                  geometric: str = "consistent") -> Evaluation:
@@ -219,6 +213,8 @@ class StructuralModel:
         Per edge, ``f_l = K d - (Σ EA) e_axial`` with ``K = Σ K_l`` over the edge's
         elements: the axial force ``Σ EA/L0 (l - L0)`` of parallel elements.
         """
+        if geometric not in GEOMETRIC_TANGENTS:
+            raise InvalidInput(f"geometric {geometric!r} is not one of {', '.join(GEOMETRIC_TANGENTS)}")
         p = self.sections(t)
         kin = self.kinematics(state)
         kl_e = deformational_stiffness(p)
@@ -237,9 +233,9 @@ class StructuralModel:
         if tangent:
             Km = element_tangent(kin, kl)
             C = self.pattern.assemble_matrix(self.beta * Km) if self.beta else None
-            if self.formulation == "corotational":
-                Km = Km + (geometric_tangent(kin, f_local) if geometric == "consistent"
-                           else axial_geometric_tangent(kin, f_local[:, 0]))
+            Kg = self.formulation.geometric_tangent(kin, f_local, geometric)
+            if Kg is not None:
+                Km = Km + Kg
             K = self.pattern.assemble_matrix(Km)
         stretch = kin.d[self._edge_of, 0] - p.L0
         energy = 0.5 * float(np.einsum("ei,ei->", kin.d[:, 1:], f_local[:, 1:])

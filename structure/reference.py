@@ -51,7 +51,6 @@ from scipy.integrate import solve_ivp
 from .errors import IntegrationFailed, InvalidInput
 from .integrators import Sample, SolverStats
 from .model import State, StructuralModel
-from .rotations import exp_so3, skew, tangent_inverse
 
 METHODS = ("RK45", "DOP853", "BDF", "Radau")
 IMPLICIT = ("BDF", "Radau")
@@ -182,11 +181,7 @@ class ReferenceIntegrator:
         x = y[:3 * n].reshape(n, 3)
         psi = y[3 * n:6 * n].reshape(n, 3)
         v = y[6 * n:12 * n].reshape(n, 6)
-        if self.model.formulation == "linear":
-            rot = self._base + psi
-        else:
-            rot = exp_so3(psi) @ self._base
-        return State(x, rot, v), psi
+        return State(x, self.model.formulation.compose(self._base, psi), v), psi
 
     def _pack(self):
         n = self._n
@@ -215,11 +210,7 @@ class ReferenceIntegrator:
         v = state.v.ravel()
         # α M v + g(q, v): the mass-proportional damping and the velocity terms of the inertia
         f = model.external_force(t, state) - ev.f_int - model.inertial_force(t, state, model.alpha * v)
-        omega = state.v[:, 3:]
-        if model.formulation == "linear":
-            psi_rate = omega
-        else:
-            psi_rate = np.einsum("nij,nj->ni", tangent_inverse(psi), omega)
+        psi_rate = model.formulation.rotation_vector_rate(psi, state.v[:, 3:])
         dy = np.empty_like(y)
         dy[:3 * n] = state.v[:, :3].ravel()
         dy[3 * n:6 * n] = psi_rate.ravel()
@@ -247,12 +238,7 @@ class ReferenceIntegrator:
         inv_m[model.free] = 1.0 / M.diagonal()[model.free]
         inv_m = sp.diags(inv_m)
         eye = np.broadcast_to(np.eye(3), (n, 3, 3))
-        if model.formulation == "linear":
-            ts_inv, ts, psi_jac = eye, eye, np.zeros((n, 3, 3))
-        else:
-            ts_inv = tangent_inverse(psi)
-            ts = np.linalg.inv(ts_inv)
-            psi_jac = 0.5 * skew(state.v[:, 3:])
+        ts_inv, ts, psi_jac = model.formulation.rotation_vector_rate_jacobian(psi, state.v[:, 3:])
         Q = _node_blocks(eye, ts) @ self._to_y
         damping = model.alpha * M if ev.C_beta is None else ev.C_beta + model.alpha * M
         top = self._to_y.T

@@ -70,19 +70,14 @@ def interpolate_sections(p0: SectionProperties, p1: SectionProperties, lam: floa
                                 for f in fields(SectionProperties)})
 
 
-def _remove_rigid_motion(start: State, state: State, m: np.ndarray, corotational: bool) -> State:
+def _remove_rigid_motion(start: State, state: State, m: np.ndarray, formulation) -> State:
     """``state`` moved rigidly so that its mass centre and best-fit attitude are those of ``start``."""
     Q = best_fit_rotation(start.x, state.x, m).T          # undo the rotation start -> state
     c0 = (m[:, None] * start.x).sum(0) / m.sum()
     c1 = (m[:, None] * state.x).sum(0) / m.sum()
     x = (state.x - c1) @ Q.T + c0
-    if corotational:
-        rot = Q @ state.rot
-    else:
-        # linear kinematics: small rotation vectors; the undone rotation is small as well
-        w = np.array([Q[2, 1] - Q[1, 2], Q[0, 2] - Q[2, 0], Q[1, 0] - Q[0, 1]]) / 2.0
-        rot = state.rot + w
-    return State(x, rot, state.v)
+    # (linear kinematics: small rotation vectors, and the undone rotation is small as well)
+    return State(x, formulation.turned(state.rot, Q), state.v)
 
 
 def _weighted_norm(r: np.ndarray, free: np.ndarray, length_scale: float) -> float:
@@ -182,5 +177,5 @@ def solve_static(model: StructuralModel, t: float, state: State,
                                        f"iterations at load step {inc}/{increments} "
                                        f"(last correction {size:.3g}, residual {res_norm:.3g} N)")
     if hold_one:
-        state = _remove_rigid_motion(start, state, masses, model.formulation != "linear")
+        state = _remove_rigid_motion(start, state, masses, model.formulation)
     return StaticResult(state, total_iters, increments, res_norm, factorizations)
