@@ -35,6 +35,7 @@ class Corotational:
 
     name = "corotational"
     objective = True
+    compiled = True          # has the compiled per-edge loop (structure.corotational_kernel)
 
     def identity_rotations(self, n: int) -> np.ndarray:
         """Nodal rotations of the initial configuration: ``I`` (n, 3, 3)."""
@@ -80,6 +81,7 @@ class Linear:
 
     name = "linear"
     objective = False
+    compiled = False
 
     def identity_rotations(self, n: int) -> np.ndarray:
         return np.zeros((n, 3))

@@ -185,7 +185,7 @@ class GeneralizedAlpha:
         # stay): it serves Newton's matrix, the rigid split and the predictor; the
         # residual takes the inertia at the trial state
         M = model.mass_matrix(t1, self._lu_state or self.state)
-        dq, acc1, v1 = self._predictor(h, t1, M)
+        dq, acc1, v1, first = self._predictor(h, t1, M)
         if self._lu is None or self._refresh or not np.isclose(self._lu_h, h, rtol=1e-9, atol=0.0):
             trial = model.displaced(self.state, dq)
             trial.v = v1.reshape(-1, 6)
@@ -195,10 +195,15 @@ class GeneralizedAlpha:
         limit = s.newton_tol * s.tolerance
         previous = np.inf
         for it in range(1, s.newton_max_iter + 1):
-            trial = model.displaced(self.state, dq)
-            trial.v = v1.reshape(-1, 6)
-            ev = self._evaluate(t1, trial, tangent=False)
-            r = self._residual(t1, trial, acc1, ev)[free]
+            if first is not None:           # the predictor's winning evaluation
+                trial, ev, r = first
+                first = None
+            else:
+                trial = model.displaced(self.state, dq)
+                trial.v = v1.reshape(-1, 6)
+                ev = self._evaluate(t1, trial, tangent=False)
+                r = self._residual(t1, trial, acc1, ev)
+            r = r[free]
             if not np.all(np.isfinite(r)):
                 return None
             delta = self._newton_correction(trial.x, M, r, bp + gp * model.alpha)
@@ -222,7 +227,9 @@ class GeneralizedAlpha:
         return None
 
     def _predictor(self, h, t1, M):
-        """Newton's starting point ``(dq, ä, v)`` at ``t1``.
+        """Newton's starting point ``(dq, ä, v, first)`` at ``t1``; ``first`` is ``None`` or
+        the ``(trial state, evaluation, residual)`` already computed there, which Newton's
+        first iteration reuses.
 
         The constant-acceleration predictor ``ä_{n+1} = ä_n``; and, while the rest lengths
         change (inflation), also the quasi-static one that scales the free structure
@@ -243,7 +250,7 @@ class GeneralizedAlpha:
         mean_L0 = float(np.mean(model.sections(t1).L0))
         scale = mean_L0 / self._mean_L0
         if model.held_nodes.size or abs(scale - 1.0) < 1e-9:
-            return dq, acc1, v1
+            return dq, acc1, v1, None
         x = self.state.x
         m = M.diagonal().reshape(-1, 6)[:, 0]
         dq_s = np.zeros_like(dq).reshape(-1, 6)
@@ -253,14 +260,17 @@ class GeneralizedAlpha:
         acc1_s = ((1.0 - self.am) * a1_s + self.am * self.a - self.af * self.acc) / (1.0 - self.af)
         v1_s = v0 + h * ((1.0 - self.gamma) * self.a + self.gamma * a1_s)
 
-        def residual(dq_, acc_, v_):
+        def evaluated(dq_, acc_, v_):
             trial = model.displaced(self.state, dq_)
             trial.v = v_.reshape(-1, 6)
-            r = self._residual(t1, trial, acc_, self._evaluate(t1, trial, tangent=False))
-            return float(np.linalg.norm(r.reshape(-1, 6)[:, :3]))
-        if residual(dq_s, acc1_s, v1_s) < residual(dq, acc1, v1):
-            return dq_s, acc1_s, v1_s
-        return dq, acc1, v1
+            ev = self._evaluate(t1, trial, tangent=False)
+            return trial, ev, self._residual(t1, trial, acc_, ev)
+        # the constant-acceleration one wins ties
+        candidates = [(dq, acc1, v1), (dq_s, acc1_s, v1_s)]
+        runs = [evaluated(*c) for c in candidates]
+        norms = [float(np.linalg.norm(r.reshape(-1, 6)[:, :3])) for _, _, r in runs]
+        best = int(np.argmin(norms))
+        return (*candidates[best], runs[best])
 
     def _newton_correction(self, x, M, r, mass_factor):
         """Newton correction ``δ`` for the residual ``r`` (free DOF).

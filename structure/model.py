@@ -22,6 +22,7 @@ import scipy.sparse as sp
 from .assembly import SparsePattern
 from .beams import SectionProperties, deformational_stiffness
 from .corotational import element_tangent
+from .corotational_kernel import KERNELS, edge_forces, edge_tangents
 from .errors import InvalidInput
 from .formulations import DEFAULT_FORMULATION, FORMULATIONS, GEOMETRIC_TANGENTS
 from .frame import Frame
@@ -83,11 +84,15 @@ class StructuralModel:
         deformation rate ``B v`` so rigid motions are undamped.
     held_nodes : node ids whose 6 DOF are fixed.
     loads : sequence of :data:`Load` callables.
+    kernel : ``"compiled"`` (default; the Numba per-edge loop of
+        :mod:`structure.corotational_kernel`, corotational formulation) or ``"numpy"``
+        (the vectorised path of :mod:`structure.corotational`).
     """
 
     def __init__(self, frame: Frame, sections: Callable[[float], SectionProperties],
                  formulation=DEFAULT_FORMULATION, mass=DEFAULT_MASS_MODEL, damping_alpha=0.0,
-                 damping_beta=0.0, held_nodes: Sequence[int] = (), loads: Sequence[Load] = ()):
+                 damping_beta=0.0, held_nodes: Sequence[int] = (), loads: Sequence[Load] = (),
+                 kernel: str = "compiled"):
         if isinstance(formulation, str):
             if formulation not in FORMULATIONS:
                 raise InvalidInput(f"formulation {formulation!r} is not one of "
@@ -121,6 +126,10 @@ class StructuralModel:
         self.pattern = SparsePattern(self._edge_dofs, frame.n_dof)
         self._mass = MASS_MODELS[mass](self)
         self._mass_cache = None
+        self._stiffness_cache = None
+        if kernel not in KERNELS:
+            raise InvalidInput(f"kernel {kernel!r} is not one of {', '.join(KERNELS)}")
+        self.kernel = kernel
         held = np.asarray(held_nodes, dtype=np.int64)
         fixed = np.zeros(frame.n_dof, dtype=bool)
         if held.size:
@@ -216,11 +225,12 @@ class StructuralModel:
         if geometric not in GEOMETRIC_TANGENTS:
             raise InvalidInput(f"geometric {geometric!r} is not one of {', '.join(GEOMETRIC_TANGENTS)}")
         p = self.sections(t)
+        kl_e00, kl, ea = self._edge_stiffness(p)
+        if self.kernel == "compiled" and self.formulation.compiled:
+            return self._evaluate_compiled(p, state, tangent, geometric, kl_e00, kl, ea)
         kin = self.kinematics(state)
-        kl_e = deformational_stiffness(p)
-        kl = self._sum_over_edges(kl_e)
         f_local = np.matmul(kl, kin.d[:, :, None])[:, :, 0]
-        f_local[:, 0] -= self._edge_sum @ (p.E * p.A)
+        f_local[:, 0] -= ea
         total = f_local
         power = 0.0
         if self.beta:
@@ -237,10 +247,42 @@ class StructuralModel:
             if Kg is not None:
                 Km = Km + Kg
             K = self.pattern.assemble_matrix(Km)
-        stretch = kin.d[self._edge_of, 0] - p.L0
-        energy = 0.5 * float(np.einsum("ei,ei->", kin.d[:, 1:], f_local[:, 1:])
-                             + np.dot(kl_e[:, 0, 0] * stretch, stretch))
-        return Evaluation(f, K, C, energy, power)
+        return Evaluation(f, K, C, self._strain_energy(p, kin.d, f_local, kl_e00), power)
+
+    def _evaluate_compiled(self, p, state, tangent, geometric, kl_e00, kl, ea):
+        """:meth:`evaluate` through the compiled per-edge loop (:mod:`structure.corotational_kernel`)."""
+        n_edges = len(self._edge_nodes)
+        force = np.empty((n_edges, 12))
+        d = np.empty((n_edges, 7))
+        f_local = np.empty((n_edges, 7))
+        power = edge_forces(state.x, state.rot, state.v, self._edge_nodes, self._edge_frame0, kl, ea,
+                            self.beta, force, d, f_local)
+        f = self.pattern.assemble_vector(force)
+        K = C = None
+        if tangent:
+            Km = np.empty((n_edges, 12, 12))
+            Kg = np.empty((n_edges, 12, 12))
+            edge_tangents(state.x, state.rot, self._edge_nodes, self._edge_frame0, kl, ea, Km, Kg)
+            C = self.pattern.assemble_matrix(self.beta * Km) if self.beta else None
+            if geometric == "consistent":
+                Kg = self.formulation.geometric_tangent(self.kinematics(state), f_local, geometric)
+            K = self.pattern.assemble_matrix(Km + Kg)
+        return Evaluation(f, K, C, self._strain_energy(p, d, f_local, kl_e00), float(power))
+
+    def _edge_stiffness(self, p):
+        """``(k_00 per element, K_l per edge (E, 7, 7), Σ EA per edge)``, cached per sections object
+        (:func:`structure.beams.deformational_stiffness` summed over parallel elements)."""
+        if self._stiffness_cache is None or self._stiffness_cache[0] is not p:
+            kl_e = deformational_stiffness(p)
+            self._stiffness_cache = (p, (kl_e[:, 0, 0].copy(), self._sum_over_edges(kl_e),
+                                         self._edge_sum @ (p.E * p.A)))
+        return self._stiffness_cache[1]
+
+    def _strain_energy(self, p, d, f_local, kl_e00):
+        """``½ Σ θ·m + ½ Σ_elements EA/L0 (l - L0)²`` (J) from the edge deformations ``d``."""
+        stretch = d[self._edge_of, 0] - p.L0
+        return 0.5 * float(np.einsum("ei,ei->", d[:, 1:], f_local[:, 1:])
+                           + np.dot(kl_e00 * stretch, stretch))
 
     def external_force(self, t: float, state: State) -> np.ndarray:
         """Sum of the load callables at ``t`` (n*6)."""

@@ -1,0 +1,85 @@
+"""The compiled per-edge corotational loop (structure/corotational_kernel.py) against the
+vectorised NumPy path and against finite differences.
+
+References: the NumPy path of structure/corotational.py (itself checked for objectivity
+and against finite differences in test_corotational.py) evaluates the same equations
+(Battini & Pacoste 2002) in another order, so the two agree to round-off; the damping
+force ``β Bᵀ K_l B v`` is linear in ``v``, so its central difference in ``v`` is exactly
+``C_β δv``; the internal force's central difference checks the compiled tangent.
+"""
+
+import numpy as np
+import pytest
+
+from conftest import cell_structure, rotation_about
+from structure.cellular import UniaxialActuator
+from structure.errors import InvalidInput
+from structure.model import State, StructuralModel
+from structure.rotations import exp_so3
+
+
+def twin_models(beta=0.02):
+    """The same actuated, damped 3x2x2 lattice with the compiled and the NumPy kernel."""
+    actuators = [UniaxialActuator(np.arange(6), 0.1, 0.0, 1.0, axis=0)]
+    lattice, cells, _ = cell_structure((3, 2, 2), actuators=actuators)
+    return lattice, {k: StructuralModel(lattice.frame, cells.sections, damping_beta=beta, kernel=k)
+                     for k in ("compiled", "numpy")}
+
+
+def stressed_moving_state(model, edge, seed=7):
+    """Random displacements (1 % of the edge), rotations of 0.05 rad on top of a 170° turn of the
+    whole lattice, random velocities."""
+    rng = np.random.default_rng(seed)
+    state = model.initial_state()
+    n = len(state.x)
+    Q = rotation_about([0.3, -1.0, 2.0], np.radians(170.0))
+    x = (state.x + 0.01 * edge * rng.standard_normal((n, 3))) @ Q.T
+    return State(x, exp_so3(0.05 * rng.standard_normal((n, 3))) @ Q, rng.standard_normal((n, 6)))
+
+
+@pytest.mark.parametrize("geometric", ["axial", "consistent"])
+def test_compiled_kernel_reproduces_the_numpy_path(geometric):
+    lattice, models = twin_models()
+    state = stressed_moving_state(models["numpy"], lattice.edge_length)
+    a, b = (m.evaluate(0.5, state, tangent=True, geometric=geometric) for m in models.values())
+    assert np.abs(a.f_int - b.f_int).max() < 1e-12 * np.abs(b.f_int).max()
+    for A, B in ((a.K, b.K), (a.C_beta, b.C_beta)):
+        assert abs(A - B).max() < 1e-12 * abs(B).max()
+    assert a.strain_energy == pytest.approx(b.strain_energy, rel=1e-12)
+    assert a.damping_power == pytest.approx(b.damping_power, rel=1e-12)
+
+
+def test_compiled_damping_matrix_is_the_derivative_of_the_damping_force():
+    lattice, models = twin_models()
+    model = models["compiled"]
+    state = stressed_moving_state(model, lattice.edge_length)
+    dv = np.random.default_rng(8).standard_normal(state.v.shape)
+    eps = 1e-3
+
+    def force(sign):
+        return model.evaluate(0.5, State(state.x, state.rot, state.v + sign * eps * dv)).f_int
+    fd = (force(1) - force(-1)) / (2 * eps)
+    C = model.evaluate(0.5, state, tangent=True).C_beta
+    assert np.linalg.norm(C @ dv.ravel() - fd) < 1e-9 * np.linalg.norm(fd)
+
+
+def test_compiled_axial_tangent_matches_finite_differences_in_the_stress_free_state():
+    # no moments and no axial forces: the axial tangent is the exact one (central difference
+    # level, measured 1e-10)
+    lattice, models = twin_models(beta=0.0)
+    model = models["compiled"]
+    state = model.initial_state()
+    rng = np.random.default_rng(9)
+    dq = rng.standard_normal(model.frame.n_dof)
+    dq.reshape(-1, 6)[:, :3] *= lattice.edge_length
+    eps = 1e-6
+    fd = (model.evaluate(0.0, model.displaced(state, eps * dq)).f_int
+          - model.evaluate(0.0, model.displaced(state, -eps * dq)).f_int) / (2 * eps)
+    K = model.evaluate(0.0, state, tangent=True, geometric="axial").K
+    assert np.linalg.norm(K @ dq - fd) < 1e-7 * np.linalg.norm(fd)
+
+
+def test_unknown_kernel_is_refused():
+    lattice, cells, _ = cell_structure((1, 1, 1))
+    with pytest.raises(InvalidInput, match="kernel 'fortran' is not one of compiled, numpy"):
+        StructuralModel(lattice.frame, cells.sections, kernel="fortran")
