@@ -27,6 +27,7 @@ class SparsePattern:
         self._scatter = inverse[: rows.size]
         self._diag_pos = inverse[rows.size:]
         self.nnz = unique.size
+        self._keys = unique
         self.indices = (unique % self.n_dof).astype(np.int32)
         row_of = unique // self.n_dof
         self.indptr = np.searchsorted(row_of, np.arange(self.n_dof + 1)).astype(np.int32)
@@ -42,3 +43,17 @@ class SparsePattern:
         """Global vector ``Σ_e f_e`` from element vectors (e, k)."""
         return np.bincount(self.element_dofs.ravel(), weights=element_vectors.ravel(),
                            minlength=self.n_dof)
+
+    def values(self, A) -> np.ndarray:
+        """The entries of a matrix ``A`` whose nonzeros lie in the pattern, as a data array
+        aligned with :attr:`indices` (zeros elsewhere): for sums on the fixed pattern."""
+        A = A.tocsr()
+        if A.nnz == self.nnz and np.array_equal(A.indptr, self.indptr) \
+                and np.array_equal(A.indices, self.indices):
+            return A.data
+        coo = A.tocoo()
+        keys = coo.row.astype(np.int64) * self.n_dof + coo.col
+        pos = np.searchsorted(self._keys, keys)
+        if np.any(pos >= self.nnz) or np.any(self._keys[np.minimum(pos, self.nnz - 1)] != keys):
+            raise ValueError("matrix entries outside the sparsity pattern")
+        return np.bincount(pos, weights=coo.data, minlength=self.nnz)

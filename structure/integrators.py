@@ -18,8 +18,10 @@ Rotational DOF are spatial rotation increments: ``R_{n+1} = exp(Δθ) R_n``.
 Second-order accurate for any ``rho_inf`` in [0, 1]; ``rho_inf = 1`` is the
 undamped trapezoidal rule (energy-conserving for linear systems).
 
-The Newton matrix ``S = beta' M + gamma' C + K`` is factorised with SuperLU and
-reused across iterations and steps while convergence is fast; the step size
+The Newton matrix ``S = beta' M + gamma' C + K`` is factorised on the model's fixed
+sparsity pattern (:mod:`structure.factorization`: sparse Cholesky with the symbolic
+analysis done once, SuperLU for indefinite matrices) and reused across iterations
+and steps while convergence is fast; the step size
 adapts to a local error estimate ``|beta - 1/6| h² |a_{n+1} - a_n|`` (m).
 """
 
@@ -32,6 +34,7 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from .errors import IntegrationFailed, InvalidInput
+from .factorization import DEFAULT_SOLVER, SOLVERS, NewtonFactorization
 from .model import State, StructuralModel
 
 
@@ -46,7 +49,8 @@ class AlphaSettings:
     correction shrinks by less than ``contraction`` or after ``refresh_after``
     iterations; ``geometric_stiffness`` is the tangent's geometric part (``"axial"``:
     the axial-force term, enough where mass dominates the Newton matrix;
-    ``"consistent"``: the exact derivative).
+    ``"consistent"``: the exact derivative); ``linear_solver`` one of
+    :data:`structure.factorization.SOLVERS`.
     """
 
     rho_inf: float = 0.8
@@ -60,8 +64,12 @@ class AlphaSettings:
     refresh_after: int = 8
     contraction: float = 0.5
     geometric_stiffness: str = "axial"
+    linear_solver: str = DEFAULT_SOLVER
 
     def __post_init__(self):
+        if self.linear_solver not in SOLVERS:
+            raise InvalidInput(f"linear_solver = {self.linear_solver!r}: expected one of "
+                               f"{', '.join(SOLVERS)}")
         if not 0.0 <= self.rho_inf <= 1.0:
             raise InvalidInput(f"rho_inf = {self.rho_inf}: must lie in [0, 1]")
         if not self.step > 0:
@@ -111,7 +119,8 @@ class GeneralizedAlpha:
         self.breakpoints = np.unique(np.asarray(breakpoints, dtype=float))
         self.stats = SolverStats()
         self.length_scale = float(np.max(model.frame.reference_lengths))
-        self._lu = None
+        self._lu = NewtonFactorization(model.pattern, model.free, self.s.linear_solver)
+        self._factored = False
         self._lu_h = None
         self._lu_state = None
         self._refresh = True
@@ -157,16 +166,13 @@ class GeneralizedAlpha:
         ev = self.model.evaluate(t, state, tangent=True, geometric=self.s.geometric_stiffness)
         bp = (1.0 - self.am) / (h * h * self.beta * (1.0 - self.af))
         gp = self.gamma / (h * self.beta)
-        S = bp * M + ev.K
-        damping = gp * self.model.alpha * M
+        # S on the model's fixed sparsity pattern, so the symbolic analysis is reused
+        pattern = self.model.pattern
+        S = (bp + gp * self.model.alpha) * pattern.values(M) + pattern.values(ev.K)
         if ev.C_beta is not None:
-            damping = damping + gp * ev.C_beta
-        S = S + damping
-        free = self.model.free
-        # S is symmetric positive definite for the step sizes used: symmetric-mode SuperLU
-        # with a minimum-degree ordering of A + Aᵀ is ~2x faster than the default COLAMD.
-        self._lu = spla.splu(S[free][:, free].tocsc(), permc_spec="MMD_AT_PLUS_A",
-                             diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+            S += gp * pattern.values(ev.C_beta)
+        self._lu.factorize(S)
+        self._factored = True
         self._lu_h = h
         self._lu_x = state.x.copy()
         self._lu_state = state
@@ -186,7 +192,7 @@ class GeneralizedAlpha:
         # residual takes the inertia at the trial state
         M = model.mass_matrix(t1, self._lu_state or self.state)
         dq, acc1, v1, first = self._predictor(h, t1, M)
-        if self._lu is None or self._refresh or not np.isclose(self._lu_h, h, rtol=1e-9, atol=0.0):
+        if not self._factored or self._refresh or not np.isclose(self._lu_h, h, rtol=1e-9, atol=0.0):
             trial = model.displaced(self.state, dq)
             trial.v = v1.reshape(-1, 6)
             self._factorize(t1, trial, M, h)
