@@ -120,8 +120,16 @@ class CellArray:
         """Properties of every cell at ``t`` (cached for repeated calls at one time)."""
         if self._cache_t == t:
             return self._cache[0]
-        props = cell_properties(np.asarray(self.gas_mass(t)) + self.control_gas, self.design,
-                                kind=self.lattice.cell_kind, rigid_factor=self.rigid_factor)
+        gas = np.asarray(self.gas_mass(t)) + self.control_gas
+        ramps = [ramp.value(t) for ramp in self.actuators + self.thermal]
+        if self._cache is not None and np.array_equal(gas, self._cache_key[0]) and all(
+                np.array_equal(a, b) for a, b in zip(ramps, self._cache_key[1])):
+            # nothing changed since the cached time: the same objects, so the model's
+            # mass and stiffness caches (keyed on the sections object) hold
+            self._cache_t = t
+            return self._cache[0]
+        props = cell_properties(gas, self.design, kind=self.lattice.cell_kind,
+                                rigid_factor=self.rigid_factor)
         bad = ruptured_cells(props, self.design.rupture_radius)
         if bad.size:
             if self.stop_on_rupture:
@@ -130,6 +138,7 @@ class CellArray:
                 self.ruptures.append((t, bad.tolist()))
         sections = self._sections(t, props)
         self._cache_t, self._cache = t, (props, sections)
+        self._cache_key = (gas, ramps)
         return props
 
     def sections(self, t: float) -> SectionProperties:
@@ -140,6 +149,7 @@ class CellArray:
     def invalidate(self):
         """Forget the cached state (call after changing :attr:`control_gas`)."""
         self._cache_t = None
+        self._cache = None
 
     def _sections(self, t, props: CellProperties) -> SectionProperties:
         ec = self.lattice.element_cell

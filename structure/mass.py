@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+from numba import njit
 
 from .beams import SectionProperties, consistent_mass, lumped_mass
 from .errors import InvalidInput
@@ -154,6 +155,91 @@ def axis_mass_velocity_terms(coefficients, r, length, v):
     return out
 
 
+@njit(cache=True)
+def _axis_mass_kernel(alpha, beta, gamma, r, length, w, v, out):
+    """Compiled :func:`axis_mass_product` of ``w`` plus, if ``v`` is not None-like (its
+    first axis non-empty), :func:`axis_mass_velocity_terms` of ``v``, into ``out`` (e, 4, 3)."""
+    with_v = v.shape[0] > 0
+    aw = np.empty(3)
+    gw = np.empty((4, 3))
+    pi = np.empty((4, 3))
+    rdot = np.empty(3)
+    dT = np.empty(3)
+    rv = np.empty(4)
+    rdv = np.empty(4)
+    for e in range(out.shape[0]):
+        re = r[e]
+        for i in range(4):
+            # M w: α w + β r (r·w) + γ r × w, summed over the 4 nodal vectors
+            aw[:] = 0.0
+            bw = 0.0
+            g0 = g1 = g2 = 0.0
+            for j in range(4):
+                rw = re[0] * w[e, j, 0] + re[1] * w[e, j, 1] + re[2] * w[e, j, 2]
+                bw += beta[e, i, j] * rw
+                for k in range(3):
+                    aw[k] += alpha[e, i, j] * w[e, j, k]
+                g0 += gamma[e, i, j] * w[e, j, 0]
+                g1 += gamma[e, i, j] * w[e, j, 1]
+                g2 += gamma[e, i, j] * w[e, j, 2]
+            out[e, i, 0] = aw[0] + bw * re[0] + re[1] * g2 - re[2] * g1
+            out[e, i, 1] = aw[1] + bw * re[1] + re[2] * g0 - re[0] * g2
+            out[e, i, 2] = aw[2] + bw * re[2] + re[0] * g1 - re[1] * g0
+        if not with_v:
+            continue
+        ve = v[e]
+        rr = 0.0
+        for k in range(3):
+            rdot[k] = (ve[2, k] - ve[0, k])
+        rr = re[0] * rdot[0] + re[1] * rdot[1] + re[2] * rdot[2]
+        for k in range(3):
+            rdot[k] = (rdot[k] - rr * re[k]) / length[e]
+        for j in range(4):
+            rv[j] = re[0] * ve[j, 0] + re[1] * ve[j, 1] + re[2] * ve[j, 2]
+            rdv[j] = rdot[0] * ve[j, 0] + rdot[1] * ve[j, 1] + rdot[2] * ve[j, 2]
+        for i in range(4):
+            for k in range(3):
+                gw[i, k] = 0.0
+                pi[i, k] = 0.0
+            brv = 0.0
+            brdv = 0.0
+            bv = 0.0
+            for j in range(4):
+                brv += beta[e, i, j] * rv[j]
+                brdv += beta[e, i, j] * rdv[j]
+                for k in range(3):
+                    gw[i, k] += gamma[e, i, j] * ve[j, k]
+                    pi[i, k] += alpha[e, i, j] * ve[j, k]
+            for k in range(3):
+                pi[i, k] += brv * re[k]
+            pi[i, 0] += re[1] * gw[i, 2] - re[2] * gw[i, 1]
+            pi[i, 1] += re[2] * gw[i, 0] - re[0] * gw[i, 2]
+            pi[i, 2] += re[0] * gw[i, 1] - re[1] * gw[i, 0]
+            # Ṁ v: β (ṙ (r·v) + r (ṙ·v)) + γ ṙ × v
+            out[e, i, 0] += brv * rdot[0] + brdv * re[0] + rdot[1] * gw[i, 2] - rdot[2] * gw[i, 1]
+            out[e, i, 1] += brv * rdot[1] + brdv * re[1] + rdot[2] * gw[i, 0] - rdot[0] * gw[i, 2]
+            out[e, i, 2] += brv * rdot[2] + brdv * re[2] + rdot[0] * gw[i, 1] - rdot[1] * gw[i, 0]
+        # ∂T/∂r = Σ_i (β r·v)_i v_i + ½ Σ_i (γ v)_i × v_i ; ∂T/∂x_b = (I − r rᵀ) ∂T/∂r / l
+        dT[:] = 0.0
+        for i in range(4):
+            brv = 0.0
+            for j in range(4):
+                brv += beta[e, i, j] * rv[j]
+            dT[0] += brv * ve[i, 0] + 0.5 * (gw[i, 1] * ve[i, 2] - gw[i, 2] * ve[i, 1])
+            dT[1] += brv * ve[i, 1] + 0.5 * (gw[i, 2] * ve[i, 0] - gw[i, 0] * ve[i, 2])
+            dT[2] += brv * ve[i, 2] + 0.5 * (gw[i, 0] * ve[i, 1] - gw[i, 1] * ve[i, 0])
+        rd = re[0] * dT[0] + re[1] * dT[1] + re[2] * dT[2]
+        for k in range(3):
+            g = (dT[k] - rd * re[k]) / length[e]
+            out[e, 0, k] += g
+            out[e, 2, k] -= g
+        # − ω × π on the rotational rows
+        for i in (1, 3):
+            out[e, i, 0] -= ve[i, 1] * pi[i, 2] - ve[i, 2] * pi[i, 1]
+            out[e, i, 1] -= ve[i, 2] * pi[i, 0] - ve[i, 0] * pi[i, 2]
+            out[e, i, 2] -= ve[i, 0] * pi[i, 1] - ve[i, 1] * pi[i, 0]
+
+
 class _ConstantMass:
     """A mass matrix that depends on the sections only: ``g = 0``, ``M(q) w = M w``."""
 
@@ -162,11 +248,9 @@ class _ConstantMass:
     def __init__(self, model):
         self._model = model
 
-    def product(self, p, x, w):
+    def product(self, p, x, w, v=None):
+        """``M w``; a constant mass has no velocity terms."""
         return self.matrix(p, x) @ np.ravel(w)
-
-    def velocity_terms(self, p, x, v):
-        return None
 
 
 class CorotationalMass:
@@ -199,19 +283,15 @@ class CorotationalMass:
         r, _ = self._axes(x)
         return self._model.pattern.assemble_matrix(axis_mass_blocks(self._coefficients(p), r))
 
-    def product(self, p, x, w):
-        """``M(r) w`` (n*6), matrix-free."""
-        r, _ = self._axes(x)
-        out = axis_mass_product(self._coefficients(p), r, self._per_edge(w))
-        return self._model.pattern.assemble_vector(out.reshape(-1, 12))
-
-    def velocity_terms(self, p, x, v):
-        """``g = Ṁ v − ∂T/∂q`` (n*6) (:func:`axis_mass_velocity_terms`); None at rest."""
-        v_e = self._per_edge(v)
-        if not np.any(v_e):
-            return None
+    def product(self, p, x, w, v=None):
+        """``M(r) w`` (n*6), matrix-free, plus the velocity terms ``g(v)`` when ``v`` is given
+        (:func:`axis_mass_product`, :func:`axis_mass_velocity_terms`; compiled loop)."""
         r, length = self._axes(x)
-        out = axis_mass_velocity_terms(self._coefficients(p), r, length, v_e)
+        alpha, beta, gamma = self._coefficients(p)
+        w_e = np.ascontiguousarray(self._per_edge(w))
+        v_e = np.zeros((0, 4, 3)) if v is None else np.ascontiguousarray(self._per_edge(v))
+        out = np.empty_like(w_e)
+        _axis_mass_kernel(alpha, beta, gamma, r, length, w_e, v_e, out)
         return self._model.pattern.assemble_vector(out.reshape(-1, 12))
 
 

@@ -173,12 +173,9 @@ class StructuralModel:
         """``M(q) acc + g(q, v)`` (n*6): the inertia force for nodal accelerations ``acc``
         (n*6), with ``g`` the velocity terms of a configuration-dependent mass
         (:mod:`structure.mass`; zero for the constant models).  Matrix-free."""
-        p = self.sections(t)
         if self._mass.constant:
             return self.mass_matrix(t) @ np.ravel(acc)
-        f = self._mass.product(p, state.x, acc)
-        g = self._mass.velocity_terms(p, state.x, state.v)
-        return f if g is None else f + g
+        return self._mass.product(self.sections(t), state.x, acc, state.v)
 
     def kinetic_energy(self, t: float, state: State) -> float:
         """``½ vᵀ M(q) v`` (J)."""

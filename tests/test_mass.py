@@ -223,3 +223,20 @@ def test_mass_model_names_are_validated_from_the_vocabulary():
     with pytest.raises(InvalidInput, match="mass 'heavy' is not one of 'corotational', 'lumped'"):
         StructuralModel(lattice.frame, cells.sections, mass="heavy")
     assert list(MASS_MODELS)[0] == DEFAULT_MASS_MODEL
+
+
+def test_compiled_inertia_reproduces_the_vectorised_equations():
+    # structure.mass: the compiled loop against axis_mass_product + axis_mass_velocity_terms
+    from structure.mass import axis_mass_product, axis_mass_velocity_terms
+    _, _, model = cell_structure((2, 2, 1), mass_model="corotational")
+    state = deformed_moving_state(model, seed=11)
+    acc = np.random.default_rng(12).standard_normal(model.frame.n_dof)
+    p = model.sections(0.0)
+    coeff = model._mass._coefficients(p)
+    r, length = model._mass._axes(state.x)
+    per_edge = model._mass._per_edge
+    expected = model.pattern.assemble_vector(
+        (axis_mass_product(coeff, r, per_edge(acc))
+         + axis_mass_velocity_terms(coeff, r, length, per_edge(state.v))).reshape(-1, 12))
+    got = model.inertial_force(0.0, state, acc)
+    assert np.abs(got - expected).max() < 1e-12 * np.abs(expected).max()

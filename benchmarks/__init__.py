@@ -1,0 +1,1 @@
+"""Benchmarks of the project (scripts, never timed tests): ``python -m benchmarks``."""

@@ -1,0 +1,69 @@
+"""Run the benchmarks and write their table into ``benchmarks/README.md``.
+
+    python -m benchmarks [--quick] [--sizes 5 11 21 41] [--no-write]
+
+Every figure is a ratio against a baseline measured in the same run (see
+:mod:`benchmarks.structure_speed`).  ``--quick`` shortens the runs (a smoke test).
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import os
+import platform
+from pathlib import Path
+
+from benchmarks.structure_speed import fixed_step_table, scaling_table
+
+README = Path(__file__).with_name("README.md")
+BEGIN, END = "<!-- results: begin -->", "<!-- results: end -->"
+
+
+def cpu_model() -> str:
+    try:
+        with open("/proc/cpuinfo") as handle:
+            for line in handle:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def markdown(rows) -> str:
+    lines = ["| measurement | value | ratio to baseline | details |", "| --- | ---: | ---: | --- |"]
+    for name, value, ratio, details in rows:
+        shown = "" if value is None else (f"{value:.2f} ms/step" if "fixed step" in name
+                                          else f"{value:.2f} s/s")
+        lines.append(f"| {name} | {shown} | {ratio} | {details} |")
+    return "\n".join(lines)
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="short runs (smoke test)")
+    parser.add_argument("--sizes", type=int, nargs="+", default=[5, 11, 21, 41])
+    parser.add_argument("--no-write", action="store_true", help="print only")
+    args = parser.parse_args(argv)
+    steps, repeats, span = (20, 1, 0.05) if args.quick else (150, 3, 0.5)
+    rows = fixed_step_table(steps=steps, repeats=repeats)
+    rows += scaling_table(tuple(args.sizes), span=span)
+    load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
+    text = (f"{BEGIN}\nLatest run: {datetime.date.today()}, {os.cpu_count()} CPUs, {cpu_model()}, "
+            f"Python {platform.python_version()}, load average at the end {load}. Baseline: the "
+            f"NumPy kernel and SuperLU (the code before issue 8), same run, interleaved.\n\n"
+            f"{markdown(rows)}\n{END}")
+    print(text)
+    if not args.no_write:
+        readme = README.read_text()
+        if BEGIN in readme:
+            head, rest = readme.split(BEGIN, 1)
+            readme = head + text + rest.split(END, 1)[1]
+        else:
+            readme = readme.rstrip() + "\n\n## Results of `python -m benchmarks`\n\n" + text + "\n"
+        README.write_text(readme)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,150 @@
+"""Speed of the structural core: fixed-step generalised-α per step, the cost of changing
+rest lengths, and the scaling with the sheet size (a benchmark, not a test).
+
+Every figure is a ratio against a baseline measured in the same run, interleaved
+(A B A B ...) so the load of a shared machine hits both alike; the median of the
+repeats is kept.  The baseline is the previous path of the code: the vectorised
+NumPy corotational kernel and SuperLU (``kernel="numpy"``, ``linear_solver="superlu"``).
+
+The sheets are the silicone cells of ``inflate_sheet`` (E = 1.5 MPa, ν = 0.49,
+ρ = 1030 kg/m³, 1 mm wall at 15 cm, 100 Pa, 293 K, β = 0.05 s).
+"""
+
+from __future__ import annotations
+
+import json
+import statistics
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from structure.cellular import CellArray
+from structure.cells import CellDesign, CellMaterial, cell_properties
+from structure.gas import GasSchedule, Inflation
+from structure.integrators import AlphaSettings, GeneralizedAlpha
+from structure.lattice import Lattice
+from structure.model import StructuralModel
+
+MATERIAL = CellMaterial.from_poisson(1.5e6, 0.49, 1030.0)
+DESIGN = CellDesign(MATERIAL, wall_thickness=1e-3, reference_radius=0.15, pressure=100.0,
+                    temperature=293.0)
+INFLATED = float(DESIGN.gas_mass_for_radius(DESIGN.reference_radius))
+BASELINE = dict(kernel="numpy", linear_solver="superlu")
+NEW = dict(kernel="compiled", linear_solver="auto")
+
+
+def sheet(n, *, gas=(), initial_gas=INFLATED, mass="lumped", kernel="compiled"):
+    """An ``n × n × 2`` sheet: its model (lattice edge = the initial mean rest length)."""
+    cells_n = 2 * n * n
+    schedule = GasSchedule(cells_n, list(gas), initial_mass=initial_gas)
+    edge = float(np.mean(cell_properties(schedule.mass(0.0), DESIGN).rest_length))
+    lattice = Lattice((n, n, 2), edge)
+    cells = CellArray(lattice, DESIGN, schedule.mass)
+    return StructuralModel(lattice.frame, cells.sections, mass=mass, damping_beta=0.05,
+                           kernel=kernel)
+
+
+def fixed_step_run(n, steps, *, changing, kernel, linear_solver, mass="lumped", h=1e-3):
+    """Wall time per step (s) of ``steps`` fixed steps (h = 1 ms, rho_inf = 0.8, tolerance
+    1 mm as in the scene) of the inflated sheet, set moving by a random 1 mm/s velocity;
+    ``changing``: its gas rises by 2 %/s, so the rest lengths change every step."""
+    gas = [Inflation(None, 2.0 * INFLATED, 0.0, 100.0)] if changing else []
+    model = sheet(n, gas=gas, mass=mass, kernel=kernel)
+    state = model.initial_state()
+    state.v[:, :3] = 1e-3 * np.random.default_rng(0).standard_normal((len(state.x), 3))
+    settings = AlphaSettings(step=h, adaptive=False, tolerance=1e-3, linear_solver=linear_solver)
+    ga = GeneralizedAlpha(model, settings, state=state)
+    ga.step(np.inf)                              # compile / warm up outside the timing
+    start = time.perf_counter()
+    for _ in range(steps):
+        ga.step(np.inf)
+    wall = (time.perf_counter() - start) / steps
+    st = ga.stats
+    return wall, st.newton_iterations / st.steps, st.force_evaluations / st.steps
+
+
+def interleaved(variants, repeats):
+    """``{name: (median wall per step, Newton its/step, force evals/step)}`` over ``repeats``
+    interleaved runs of the ``variants`` (name -> zero-argument callable)."""
+    results = {name: [] for name in variants}
+    for _ in range(repeats):
+        for name, run in variants.items():
+            results[name].append(run())
+    return {name: (statistics.median(r[0] for r in runs), runs[-1][1], runs[-1][2])
+            for name, runs in results.items()}
+
+
+def fixed_step_table(n=11, steps=150, repeats=3):
+    """Fixed-step cost on the n×n×2 sheet: baseline and new path, steady and while the rest
+    lengths change, and the corotational mass beside the lumped one."""
+    def run(changing, mass="lumped", **kw):
+        return lambda: fixed_step_run(n, steps, changing=changing, mass=mass, **kw)
+    r = interleaved({"baseline steady": run(False, **BASELINE),
+                     "new steady": run(False, **NEW),
+                     "baseline changing": run(True, **BASELINE),
+                     "new changing": run(True, **NEW),
+                     "new steady, corotational mass": run(False, "corotational", **NEW)}, repeats)
+    base = r["baseline steady"][0]
+    rows = []
+    for name, (wall, its, evals) in r.items():
+        rows.append((f"{n}×{n}×2 fixed step h = 1 ms: {name}", wall * 1e3,
+                     f"{wall / base:.2f}", f"{its:.2f} Newton its, {evals:.2f} force evals per step"))
+    rows.append((f"{n}×{n}×2 changing ÷ steady, new path", None,
+                 f"{r['new changing'][0] / r['new steady'][0]:.2f}", "target ≤ 1.2"))
+    rows.append((f"{n}×{n}×2 changing ÷ steady, baseline", None,
+                 f"{r['baseline changing'][0] / r['baseline steady'][0]:.2f}", ""))
+    return rows
+
+
+SCALING_CHILD = """
+import json, resource, sys, time
+sys.path.insert(0, ".")
+from benchmarks.structure_speed import INFLATED, sheet
+from structure.gas import Inflation
+from structure.integrators import AlphaSettings, GeneralizedAlpha
+n, span, kernel, solver = int(sys.argv[1]), float(sys.argv[2]), sys.argv[3], sys.argv[4]
+model = sheet(n, gas=[Inflation(None, INFLATED, 0.0, 4.0)], initial_gas=0.0, kernel=kernel)
+ga = GeneralizedAlpha(model, AlphaSettings(step=1e-3, tolerance=1e-3, linear_solver=solver))
+ga.step(1e-3)
+start = time.perf_counter()
+ga.advance(span)
+wall = time.perf_counter() - start
+print(json.dumps({"dof": model.frame.n_dof, "wall_per_s": wall / (span - 1e-3),
+                  "steps": ga.stats.steps, "factorizations": ga.stats.factorizations,
+                  "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+"""
+
+
+def scaling_run(n, span, kernel, solver):
+    out = subprocess.run([sys.executable, "-c", SCALING_CHILD, str(n), str(span), kernel, solver],
+                         capture_output=True, text=True, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def scaling_table(sizes=(5, 11, 21, 41), span=0.5):
+    """Adaptive generalised-α (tolerance 1 mm) over the first ``span`` s of the inflation of
+    n×n×2 sheets from the stowed state (the ``inflate_sheet`` schedule: 4 s linear), each
+    in a fresh process (peak RSS its own), new path and baseline interleaved; the cost
+    exponents are least-squares fits of log(s per simulated s) on log(DOF)."""
+    rows, new, base = [], [], []
+    for n in sizes:
+        b = scaling_run(n, span, **{"kernel": "numpy", "solver": "superlu"})
+        c = scaling_run(n, span, **{"kernel": "compiled", "solver": "auto"})
+        base.append(b)
+        new.append(c)
+        rows.append((f"{n}×{n}×2 ({c['dof']} DOF), first {span} s of inflation", c["wall_per_s"],
+                     f"{c['wall_per_s'] / b['wall_per_s']:.2f}",
+                     f"s per simulated s; baseline {b['wall_per_s']:.2f}; peak {c['peak_mb']:.0f} MB "
+                     f"(baseline {b['peak_mb']:.0f}); {c['steps']} steps, {c['factorizations']} "
+                     f"factorisations"))
+    dof = np.log([r["dof"] for r in new])
+    for label, runs in (("new path", new), ("baseline", base)):
+        slope = np.polyfit(dof, np.log([r["wall_per_s"] for r in runs]), 1)[0]
+        rows.append((f"cost exponent against DOF, {label}, n = {sizes[0]}…{sizes[-1]}", None,
+                     f"{slope:.2f}", "target ≤ 1.15 (11…100)"))
+    if len(sizes) > 2:
+        slope = np.polyfit(dof[1:], np.log([r["wall_per_s"] for r in new[1:]]), 1)[0]
+        rows.append((f"cost exponent, new path, n = {sizes[1]}…{sizes[-1]}", None, f"{slope:.2f}", ""))
+    return rows
