@@ -38,6 +38,10 @@ from .factorization import DEFAULT_SOLVER, SOLVERS, NewtonFactorization
 from .model import State, StructuralModel
 
 
+#: Steps between two comparisons of the constant-acceleration and inflation predictors.
+PREDICTOR_RECHECK = 8
+
+
 @dataclass
 class AlphaSettings:
     """Settings of :class:`GeneralizedAlpha` (SI).
@@ -128,6 +132,8 @@ class GeneralizedAlpha:
         self._fixed = np.ones(model.frame.n_dof, dtype=bool)
         self._fixed[model.free] = False
         self.last_iterations = 0
+        self._predictor_choice = None     # index of the last compared predictors' winner
+        self._predictor_age = 0
         self.restart()
 
     def restart(self):
@@ -243,7 +249,9 @@ class GeneralizedAlpha:
         ``v`` from the Newmark relations.  The one with the smaller residual is taken:
         a slender stiff structure whose rest lengths grow faster than its nodes move
         is otherwise predicted in compression beyond its buckling load, and Newton
-        wanders.
+        wanders.  The two are compared every :data:`PREDICTOR_RECHECK` steps, after a
+        rejected step and when the last step needed more than two Newton iterations;
+        in between the last winner is taken without the extra evaluation.
         """
         model = self.model
         v0 = self.state.v.ravel()
@@ -273,9 +281,15 @@ class GeneralizedAlpha:
             return trial, ev, self._residual(t1, trial, acc_, ev)
         # the constant-acceleration one wins ties
         candidates = [(dq, acc1, v1), (dq_s, acc1_s, v1_s)]
+        self._predictor_age += 1
+        if (self._predictor_choice is not None and self._predictor_age < PREDICTOR_RECHECK
+                and self.last_iterations <= 2 and not self._refresh):
+            return (*candidates[self._predictor_choice], None)
+        self._predictor_age = 0
         runs = [evaluated(*c) for c in candidates]
         norms = [float(np.linalg.norm(r.reshape(-1, 6)[:, :3])) for _, _, r in runs]
         best = int(np.argmin(norms))
+        self._predictor_choice = best
         return (*candidates[best], runs[best])
 
     def _newton_correction(self, x, M, r, mass_factor):
