@@ -46,7 +46,7 @@ def main(argv=None):
     parser.add_argument("--sizes", type=int, nargs="+", default=[5, 11, 21, 41])
     parser.add_argument("--no-write", action="store_true", help="print only")
     args = parser.parse_args(argv)
-    steps, repeats, span = (20, 1, 0.05) if args.quick else (150, 3, 0.5)
+    steps, repeats, span = (20, 1, 0.05) if args.quick else (100, 5, 0.5)
     rows = fixed_step_table(steps=steps, repeats=repeats)
     rows += scaling_table(tuple(args.sizes), span=span)
     load = ", ".join(f"{v:.1f}" for v in os.getloadavg())

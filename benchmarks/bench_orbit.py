@@ -3,8 +3,10 @@
     /tmp/venv/bin/python benchmarks/bench_orbit.py [scene ...]
 
 Each scene runs with its default settings in a fresh process (so peak RSS is its
-own).  "orbit layer" = REBOUND propagation + environment exchanges + the relative
-loads evaluated inside the structure's Newton iterations; the rest is the structure.
+own).  "orbit layer" = the environment exchanges (which include the REBOUND
+propagation: ``orbit_exchange_s`` already contains ``orbit_propagation_s``) + the
+relative loads evaluated inside the structure's Newton iterations; the rest is the
+structure.  (Until issue 8 the propagation was added a second time.)
 """
 
 import json
@@ -24,7 +26,8 @@ sim = OrbitSimulation(load_scene(sys.argv[1]))
 sim.run(Recorder())
 wall = time.perf_counter() - start
 st = sim.statistics()
-orbit = st["orbit_propagation_s"] + st["orbit_exchange_s"] + st["orbit_loads_s"]
+# the exchange timer includes the propagation (begin_segment advances REBOUND inside it)
+orbit = st["orbit_exchange_s"] + st["orbit_loads_s"]
 print(json.dumps({"wall_s": wall, "orbit_s": orbit, "steps": st["steps"],
                   "factorizations": st["factorizations"],
                   "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))

@@ -2,7 +2,7 @@
 rest lengths, and the scaling with the sheet size (a benchmark, not a test).
 
 Every figure is a ratio against a baseline measured in the same run, interleaved
-(A B A B ...) so the load of a shared machine hits both alike; the median of the
+(A B A B ...) so the load of a shared machine hits both alike; the best of the
 repeats is kept.  The baseline is the previous path of the code: the vectorised
 NumPy corotational kernel and SuperLU (``kernel="numpy"``, ``linear_solver="superlu"``).
 
@@ -13,7 +13,6 @@ The sheets are the silicone cells of ``inflate_sheet`` (E = 1.5 MPa, ν = 0.49,
 from __future__ import annotations
 
 import json
-import statistics
 import subprocess
 import sys
 import time
@@ -47,13 +46,22 @@ def sheet(n, *, gas=(), initial_gas=INFLATED, mass="lumped", kernel="compiled"):
 
 
 def fixed_step_run(n, steps, *, changing, kernel, linear_solver, mass="lumped", h=1e-3):
-    """Wall time per step (s) of ``steps`` fixed steps (h = 1 ms, rho_inf = 0.8, tolerance
-    1 mm as in the scene) of the inflated sheet, set moving by a random 1 mm/s velocity;
-    ``changing``: its gas rises by 2 %/s, so the rest lengths change every step."""
-    gas = [Inflation(None, 2.0 * INFLATED, 0.0, 100.0)] if changing else []
-    model = sheet(n, gas=gas, mass=mass, kernel=kernel)
-    state = model.initial_state()
-    state.v[:, :3] = 1e-3 * np.random.default_rng(0).standard_normal((len(state.x), 3))
+    """Wall time per step (s), Newton iterations and force evaluations per step of ``steps``
+    fixed steps (h = 1 ms, rho_inf = 0.8, tolerance 1 mm as in the scene).
+
+    ``changing``: ``"steady"``, the inflated sheet set moving by a random 1 mm/s velocity;
+    ``"changing"``, the same with its gas rising by 2 %/s, so the rest lengths change every
+    step; ``"stowed"``, the ``inflate_sheet`` configuration: from the stowed state,
+    inflating to the reference radius in 4 s (linear)."""
+    if changing == "stowed":
+        model = sheet(n, gas=[Inflation(None, INFLATED, 0.0, 4.0)], initial_gas=0.0, mass=mass,
+                      kernel=kernel)
+        state = model.initial_state()
+    else:
+        gas = [Inflation(None, 2.0 * INFLATED, 0.0, 100.0)] if changing == "changing" else []
+        model = sheet(n, gas=gas, mass=mass, kernel=kernel)
+        state = model.initial_state()
+        state.v[:, :3] = 1e-3 * np.random.default_rng(0).standard_normal((len(state.x), 3))
     settings = AlphaSettings(step=h, adaptive=False, tolerance=1e-3, linear_solver=linear_solver)
     ga = GeneralizedAlpha(model, settings, state=state)
     ga.step(np.inf)                              # compile / warm up outside the timing
@@ -66,26 +74,30 @@ def fixed_step_run(n, steps, *, changing, kernel, linear_solver, mass="lumped", 
 
 
 def interleaved(variants, repeats):
-    """``{name: (median wall per step, Newton its/step, force evals/step)}`` over ``repeats``
-    interleaved runs of the ``variants`` (name -> zero-argument callable)."""
+    """``{name: (best wall per step, Newton its/step, force evals/step)}`` over ``repeats``
+    interleaved runs of the ``variants`` (name -> zero-argument callable): the best of the
+    repeats, the one least disturbed by the other processes of a shared machine."""
     results = {name: [] for name in variants}
     for _ in range(repeats):
         for name, run in variants.items():
             results[name].append(run())
-    return {name: (statistics.median(r[0] for r in runs), runs[-1][1], runs[-1][2])
+    return {name: (min(r[0] for r in runs), runs[-1][1], runs[-1][2])
             for name, runs in results.items()}
 
 
-def fixed_step_table(n=11, steps=150, repeats=3):
+def fixed_step_table(n=11, steps=100, repeats=5):
     """Fixed-step cost on the n×n×2 sheet: baseline and new path, steady and while the rest
     lengths change, and the corotational mass beside the lumped one."""
     def run(changing, mass="lumped", **kw):
         return lambda: fixed_step_run(n, steps, changing=changing, mass=mass, **kw)
-    r = interleaved({"baseline steady": run(False, **BASELINE),
-                     "new steady": run(False, **NEW),
-                     "baseline changing": run(True, **BASELINE),
-                     "new changing": run(True, **NEW),
-                     "new steady, corotational mass": run(False, "corotational", **NEW)}, repeats)
+    r = interleaved({"baseline steady": run("steady", **BASELINE),
+                     "new steady": run("steady", **NEW),
+                     "baseline changing": run("changing", **BASELINE),
+                     "new changing": run("changing", **NEW),
+                     "baseline inflate_sheet configuration": run("stowed", **BASELINE),
+                     "new inflate_sheet configuration": run("stowed", **NEW),
+                     "new steady, corotational mass": run("steady", "corotational", **NEW)},
+                    repeats)
     base = r["baseline steady"][0]
     rows = []
     for name, (wall, its, evals) in r.items():
@@ -123,28 +135,33 @@ def scaling_run(n, span, kernel, solver):
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def scaling_table(sizes=(5, 11, 21, 41), span=0.5):
+def scaling_table(sizes=(5, 11, 21, 41), span=0.5, repeats=2):
     """Adaptive generalised-α (tolerance 1 mm) over the first ``span`` s of the inflation of
     n×n×2 sheets from the stowed state (the ``inflate_sheet`` schedule: 4 s linear), each
-    in a fresh process (peak RSS its own), new path and baseline interleaved; the cost
-    exponents are least-squares fits of log(s per simulated s) on log(DOF)."""
+    in a fresh process (peak RSS its own), new path and baseline interleaved, the best of
+    ``repeats``; the cost exponents are least-squares fits of log(s per simulated s) on
+    log(DOF)."""
     rows, new, base = [], [], []
     for n in sizes:
-        b = scaling_run(n, span, **{"kernel": "numpy", "solver": "superlu"})
-        c = scaling_run(n, span, **{"kernel": "compiled", "solver": "auto"})
+        runs = {"baseline": [], "new": []}
+        for _ in range(repeats):
+            runs["baseline"].append(scaling_run(n, span, "numpy", "superlu"))
+            runs["new"].append(scaling_run(n, span, "compiled", "auto"))
+        b, c = (min(runs[k], key=lambda r: r["wall_per_s"]) for k in ("baseline", "new"))
         base.append(b)
         new.append(c)
         rows.append((f"{n}×{n}×2 ({c['dof']} DOF), first {span} s of inflation", c["wall_per_s"],
                      f"{c['wall_per_s'] / b['wall_per_s']:.2f}",
-                     f"s per simulated s; baseline {b['wall_per_s']:.2f}; peak {c['peak_mb']:.0f} MB "
-                     f"(baseline {b['peak_mb']:.0f}); {c['steps']} steps, {c['factorizations']} "
-                     f"factorisations"))
+                     f"s per simulated s (baseline {b['wall_per_s']:.2f}); peak {c['peak_mb']:.0f} MB "
+                     f"(baseline {b['peak_mb']:.0f}); steps/factorisations {c['steps']}/"
+                     f"{c['factorizations']} (baseline {b['steps']}/{b['factorizations']})"))
     dof = np.log([r["dof"] for r in new])
     for label, runs in (("new path", new), ("baseline", base)):
         slope = np.polyfit(dof, np.log([r["wall_per_s"] for r in runs]), 1)[0]
         rows.append((f"cost exponent against DOF, {label}, n = {sizes[0]}…{sizes[-1]}", None,
                      f"{slope:.2f}", "target ≤ 1.15 (11…100)"))
-    if len(sizes) > 2:
-        slope = np.polyfit(dof[1:], np.log([r["wall_per_s"] for r in new[1:]]), 1)[0]
-        rows.append((f"cost exponent, new path, n = {sizes[1]}…{sizes[-1]}", None, f"{slope:.2f}", ""))
+        if len(sizes) > 2:
+            slope = np.polyfit(dof[1:], np.log([r["wall_per_s"] for r in runs[1:]]), 1)[0]
+            rows.append((f"cost exponent against DOF, {label}, n = {sizes[1]}…{sizes[-1]}", None,
+                         f"{slope:.2f}", ""))
     return rows

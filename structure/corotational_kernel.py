@@ -102,9 +102,9 @@ def _tangent_inverse(d, k, T):
 @njit(cache=True)
 def _edge_geometry(x, R, a, b, R0, Rr, Ta, Tb, GT, d, work, vec):
     """Corotated frame ``Rr``, local rotations ``d[1:7]``, ``Ts⁻¹`` and ``Gᵀ`` of one edge;
-    returns its length; ``vec[0]`` holds ``r1``.  ``work`` (3, 3, 3), ``vec`` (4, 3) scratch."""
+    returns its length; ``vec[0]`` holds ``r1``.  ``work`` (3, 3, 3), ``vec`` (3, 3) scratch."""
     Ra0, Rb0, M = work[0], work[1], work[2]
-    r1, q, r3, qb = vec[0], vec[1], vec[2], vec[3]
+    r1, q, r3 = vec[0], vec[1], vec[2]
     for i in range(3):
         r1[i] = x[b, i] - x[a, i]
     length = np.sqrt(r1[0] ** 2 + r1[1] ** 2 + r1[2] ** 2)
@@ -176,7 +176,7 @@ def edge_forces(x, R, v, edge_nodes, frame0, kl, ea, beta, force, d_out, f_out):
     GT = np.empty((3, 12))
     B = np.empty((7, 12))
     work = np.empty((3, 3, 3))
-    vec = np.empty((4, 3))
+    vec = np.empty((3, 3))
     d = np.empty(7)
     f = np.empty(7)
     rate = np.empty(7)
@@ -229,7 +229,7 @@ def edge_tangents(x, R, edge_nodes, frame0, kl, ea, material, axial):
     Bg = np.empty((7, 12))
     KB = np.empty((7, 12))
     work = np.empty((3, 3, 3))
-    vec = np.empty((4, 3))
+    vec = np.empty((3, 3))
     d = np.empty(7)
     for e in range(edge_nodes.shape[0]):
         length = _edge_geometry(x, R, edge_nodes[e, 0], edge_nodes[e, 1], frame0[e],

@@ -9,7 +9,8 @@ ordering and symbolic analysis depend on the frame alone.  Solvers, by name in
     ``pardiso`` for at least :data:`PARDISO_MIN_DOF` free DOF where ``pypardiso`` is
     installed, else ``superlu``: on small matrices SuperLU's solve is faster
     (2,592 DOF, one thread: PARDISO factorises 8× faster but solves 2× slower, and
-    modified Newton solves far more often than it factorises).
+    modified Newton solves far more often than it factorises; at 8,712 DOF it
+    factorises 9–13× faster and solves as fast).
 
 ``pardiso``
     Sparse Cholesky (``LLᵀ``, supernodal, nested-dissection ordering) of Intel MKL
@@ -46,7 +47,7 @@ except ImportError:                    # pragma: no cover - depends on the platf
 SOLVERS = ("auto", "pardiso", "superlu")
 DEFAULT_SOLVER = "auto"
 #: Free DOF from which ``auto`` takes PARDISO.
-PARDISO_MIN_DOF = 10_000
+PARDISO_MIN_DOF = 5_000
 
 #: PARDISO matrix type of a real symmetric positive-definite matrix, and its
 #: error code for a matrix that is not (Intel oneMKL reference, ``pardiso``).

@@ -188,9 +188,8 @@ def _axis_mass_kernel(alpha, beta, gamma, r, length, w, v, out):
         if not with_v:
             continue
         ve = v[e]
-        rr = 0.0
         for k in range(3):
-            rdot[k] = (ve[2, k] - ve[0, k])
+            rdot[k] = ve[2, k] - ve[0, k]
         rr = re[0] * rdot[0] + re[1] * rdot[1] + re[2] * rdot[2]
         for k in range(3):
             rdot[k] = (rdot[k] - rr * re[k]) / length[e]
@@ -203,7 +202,6 @@ def _axis_mass_kernel(alpha, beta, gamma, r, length, w, v, out):
                 pi[i, k] = 0.0
             brv = 0.0
             brdv = 0.0
-            bv = 0.0
             for j in range(4):
                 brv += beta[e, i, j] * rv[j]
                 brdv += beta[e, i, j] * rdv[j]

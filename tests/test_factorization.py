@@ -6,7 +6,6 @@ its default ordering, another code path), residual ``|S x - b| / |b|`` at round-
 
 import numpy as np
 import pytest
-import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from conftest import INFLATED_GAS, cell_structure
