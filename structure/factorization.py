@@ -48,6 +48,12 @@ SOLVERS = ("auto", "pardiso", "superlu")
 DEFAULT_SOLVER = "auto"
 #: Free DOF from which ``auto`` takes PARDISO.
 PARDISO_MIN_DOF = 5_000
+#: Threads of PARDISO (MKL's PARDISO domain only).  One: on a shared 2-core machine more
+#: threads spin against the other processes and the BLAS of the rest of the step (21×21×2
+#: sheet, 0.3 s of inflation: 3.2 s with MKL's default two threads, 1.5 s with one; the
+#: 41×41×2 refactorisation takes the same time with either).
+PARDISO_THREADS = 1
+_MKL_DOMAIN_PARDISO = 4
 
 #: PARDISO matrix type of a real symmetric positive-definite matrix, and its
 #: error code for a matrix that is not (Intel oneMKL reference, ``pardiso``).
@@ -112,6 +118,8 @@ class NewtonFactorization:
         the matrix is not positive definite."""
         if self._pardiso is None:
             self._pardiso = pypardiso.PyPardisoSolver(mtype=_SPD)
+            self._pardiso.libmkl.MKL_Domain_Set_Num_Threads(ctypes.c_int(PARDISO_THREADS),
+                                                            ctypes.c_int(_MKL_DOMAIN_PARDISO))
             # 1-based CSR structure, converted once (the pattern is fixed)
             self._ia = upper.indptr.astype(np.int32) + 1
             self._ja = upper.indices.astype(np.int32) + 1

@@ -278,8 +278,9 @@ class StructuralModel:
     def _strain_energy(self, p, d, f_local, kl_e00):
         """``½ Σ θ·m + ½ Σ_elements EA/L0 (l - L0)²`` (J) from the edge deformations ``d``."""
         stretch = d[self._edge_of, 0] - p.L0
+        # (sums without BLAS: its threads wait on the solver's on a shared machine)
         return 0.5 * float(np.einsum("ei,ei->", d[:, 1:], f_local[:, 1:])
-                           + np.dot(kl_e00 * stretch, stretch))
+                           + np.einsum("e,e,e->", kl_e00, stretch, stretch))
 
     def external_force(self, t: float, state: State) -> np.ndarray:
         """Sum of the load callables at ``t`` (n*6)."""
