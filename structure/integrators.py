@@ -18,8 +18,10 @@ Rotational DOF are spatial rotation increments: ``R_{n+1} = exp(Δθ) R_n``.
 Second-order accurate for any ``rho_inf`` in [0, 1]; ``rho_inf = 1`` is the
 undamped trapezoidal rule (energy-conserving for linear systems).
 
-The Newton matrix ``S = beta' M + gamma' C + K`` is factorised with SuperLU and
-reused across iterations and steps while convergence is fast; the step size
+The Newton matrix ``S = beta' M + gamma' C + K`` is factorised on the model's fixed
+sparsity pattern (:mod:`structure.factorization`: sparse Cholesky with the symbolic
+analysis done once, SuperLU for indefinite matrices) and reused across iterations
+and steps while convergence is fast; the step size
 adapts to a local error estimate ``|beta - 1/6| h² |a_{n+1} - a_n|`` (m).
 """
 
@@ -32,8 +34,12 @@ import numpy as np
 import scipy.sparse.linalg as spla
 
 from .errors import IntegrationFailed, InvalidInput
-from .model import State, StructuralModel, kinetic_energy
-from .rotations import best_fit_rotation
+from .factorization import DEFAULT_SOLVER, SOLVERS, NewtonFactorization
+from .model import State, StructuralModel
+
+
+#: Steps between two comparisons of the constant-acceleration and inflation predictors.
+PREDICTOR_RECHECK = 8
 
 
 @dataclass
@@ -47,7 +53,8 @@ class AlphaSettings:
     correction shrinks by less than ``contraction`` or after ``refresh_after``
     iterations; ``geometric_stiffness`` is the tangent's geometric part (``"axial"``:
     the axial-force term, enough where mass dominates the Newton matrix;
-    ``"consistent"``: the exact derivative).
+    ``"consistent"``: the exact derivative); ``linear_solver`` one of
+    :data:`structure.factorization.SOLVERS`.
     """
 
     rho_inf: float = 0.9
@@ -61,8 +68,12 @@ class AlphaSettings:
     refresh_after: int = 8
     contraction: float = 0.5
     geometric_stiffness: str = "axial"
+    linear_solver: str = DEFAULT_SOLVER
 
     def __post_init__(self):
+        if self.linear_solver not in SOLVERS:
+            raise InvalidInput(f"linear_solver = {self.linear_solver!r}: expected one of "
+                               f"{', '.join(SOLVERS)}")
         if not 0.0 <= self.rho_inf <= 1.0:
             raise InvalidInput(f"rho_inf = {self.rho_inf}: must lie in [0, 1]")
         if not self.step > 0:
@@ -112,31 +123,34 @@ class GeneralizedAlpha:
         self.breakpoints = np.unique(np.asarray(breakpoints, dtype=float))
         self.stats = SolverStats()
         self.length_scale = float(np.max(model.frame.reference_lengths))
-        self._lu = None
+        self._lu = NewtonFactorization(model.pattern, model.free, self.s.linear_solver)
+        self._factored = False
         self._lu_h = None
+        self._lu_state = None
         self._refresh = True
         self.dissipated = 0.0
         self._fixed = np.ones(model.frame.n_dof, dtype=bool)
         self._fixed[model.free] = False
         self.last_iterations = 0
+        self._predictor_choice = None     # index of the last compared predictors' winner
+        self._predictor_age = 0
         self.restart()
 
     def restart(self):
         """Start afresh from the current state (after a velocity jump or a change of loads):
         accelerations from the equation of motion, ``M ä = f_ext - f_int - alpha M v``."""
         model = self.model
-        M = model.mass_matrix(self.t)
+        M = model.mass_matrix(self.t, self.state)
         ev = self._evaluate(self.t, self.state, tangent=False)
-        r = self._residual(self.t, self.state, M, np.zeros(model.frame.n_dof), ev)
+        r = self._residual(self.t, self.state, np.zeros(model.frame.n_dof), ev)
         acc = np.zeros(model.frame.n_dof)
         free = model.free
         acc[free] = spla.spsolve(M[free][:, free].tocsc(), -r[free])
         self.acc = acc          # true acceleration ä_n
         self.a = acc.copy()     # algorithmic acceleration a_n
         self.strain_energy = ev.strain_energy
-        self.kinetic_energy = kinetic_energy(M, self.state.v)
-        v = self.state.v.ravel()
-        self._power = ev.damping_power + model.alpha * float(v @ (M @ v))
+        self.kinetic_energy = model.kinetic_energy(self.t, self.state)
+        self._power = ev.damping_power + 2.0 * model.alpha * self.kinetic_energy
         self._mean_L0 = float(np.mean(model.sections(self.t).L0))
         self._refresh = True
 
@@ -145,31 +159,29 @@ class GeneralizedAlpha:
         self.stats.force_evaluations += 1
         return self.model.evaluate(t, state, tangent=tangent)
 
-    def _residual(self, t, state, M, acc, ev):
-        """``M ä + alpha M v + f_int - f_ext`` (n*6)."""
-        v = state.v.ravel()
-        r = M @ acc + ev.f_int - self.model.external_force(t, state)
-        if self.model.alpha:
-            r += self.model.alpha * (M @ v)
-        return r
+    def _residual(self, t, state, acc, ev):
+        """``M(q) (ä + alpha v) + g(q, v) + f_int - f_ext`` (n*6), the inertia of
+        :meth:`StructuralModel.inertial_force` with the mass-proportional damping."""
+        model = self.model
+        if model.alpha:
+            acc = acc + model.alpha * state.v.ravel()
+        return model.inertial_force(t, state, acc) + ev.f_int - model.external_force(t, state)
 
     def _factorize(self, t, state, M, h):
         self.stats.force_evaluations += 1
         ev = self.model.evaluate(t, state, tangent=True, geometric=self.s.geometric_stiffness)
         bp = (1.0 - self.am) / (h * h * self.beta * (1.0 - self.af))
         gp = self.gamma / (h * self.beta)
-        S = bp * M + ev.K
-        damping = gp * self.model.alpha * M
+        # S on the model's fixed sparsity pattern, so the symbolic analysis is reused
+        pattern = self.model.pattern
+        S = (bp + gp * self.model.alpha) * pattern.values(M) + pattern.values(ev.K)
         if ev.C_beta is not None:
-            damping = damping + gp * ev.C_beta
-        S = S + damping
-        free = self.model.free
-        # S is symmetric positive definite for the step sizes used: symmetric-mode SuperLU
-        # with a minimum-degree ordering of A + Aᵀ is ~2x faster than the default COLAMD.
-        self._lu = spla.splu(S[free][:, free].tocsc(), permc_spec="MMD_AT_PLUS_A",
-                             diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+            S += gp * pattern.values(ev.C_beta)
+        self._lu.factorize(S)
+        self._factored = True
         self._lu_h = h
         self._lu_x = state.x.copy()
+        self._lu_state = state
         self._refresh = False
         self.stats.factorizations += 1
         return ev
@@ -181,9 +193,12 @@ class GeneralizedAlpha:
         free = model.free
         bp = (1.0 - self.am) / (h * h * self.beta * (1.0 - self.af))
         gp = self.gamma / (h * self.beta)
-        M = model.mass_matrix(t1)
-        dq, acc1, v1 = self._predictor(h, t1, M)
-        if self._lu is None or self._refresh or not np.isclose(self._lu_h, h, rtol=1e-9, atol=0.0):
+        # the mass of the last factorisation's configuration (cached while the sections
+        # stay): it serves Newton's matrix, the rigid split and the predictor; the
+        # residual takes the inertia at the trial state
+        M = model.mass_matrix(t1, self._lu_state or self.state)
+        dq, acc1, v1, first = self._predictor(h, t1, M)
+        if not self._factored or self._refresh or not np.isclose(self._lu_h, h, rtol=1e-9, atol=0.0):
             trial = model.displaced(self.state, dq)
             trial.v = v1.reshape(-1, 6)
             self._factorize(t1, trial, M, h)
@@ -192,10 +207,15 @@ class GeneralizedAlpha:
         limit = s.newton_tol * s.tolerance
         previous = np.inf
         for it in range(1, s.newton_max_iter + 1):
-            trial = model.displaced(self.state, dq)
-            trial.v = v1.reshape(-1, 6)
-            ev = self._evaluate(t1, trial, tangent=False)
-            r = self._residual(t1, trial, M, acc1, ev)[free]
+            if first is not None:           # the predictor's winning evaluation
+                trial, ev, r = first
+                first = None
+            else:
+                trial = model.displaced(self.state, dq)
+                trial.v = v1.reshape(-1, 6)
+                ev = self._evaluate(t1, trial, tangent=False)
+                r = self._residual(t1, trial, acc1, ev)
+            r = r[free]
             if not np.all(np.isfinite(r)):
                 return None
             delta = self._newton_correction(trial.x, M, r, bp + gp * model.alpha)
@@ -212,14 +232,16 @@ class GeneralizedAlpha:
                 trial = model.displaced(self.state, dq)
                 trial.v = v1.reshape(-1, 6)
                 a1 = (self.af * self.acc - self.am * self.a + (1 - self.af) * acc1) / (1.0 - self.am)
-                return trial, acc1, a1, ev, it, M
+                return trial, acc1, a1, ev, it
             if size > s.contraction * previous or it % s.refresh_after == 0:
                 self._factorize(t1, trial, M, h)
             previous = size
         return None
 
     def _predictor(self, h, t1, M):
-        """Newton's starting point ``(dq, ä, v)`` at ``t1``.
+        """Newton's starting point ``(dq, ä, v, first)`` at ``t1``; ``first`` is ``None`` or
+        the ``(trial state, evaluation, residual)`` already computed there, which Newton's
+        first iteration reuses.
 
         The constant-acceleration predictor ``ä_{n+1} = ä_n``; and, while the rest lengths
         change (inflation), also the quasi-static one that scales the free structure
@@ -227,7 +249,9 @@ class GeneralizedAlpha:
         ``v`` from the Newmark relations.  The one with the smaller residual is taken:
         a slender stiff structure whose rest lengths grow faster than its nodes move
         is otherwise predicted in compression beyond its buckling load, and Newton
-        wanders.
+        wanders.  The two are compared every :data:`PREDICTOR_RECHECK` steps, after a
+        rejected step and when the last step needed more than two Newton iterations;
+        in between the last winner is taken without the extra evaluation.
         """
         model = self.model
         v0 = self.state.v.ravel()
@@ -240,7 +264,7 @@ class GeneralizedAlpha:
         mean_L0 = float(np.mean(model.sections(t1).L0))
         scale = mean_L0 / self._mean_L0
         if model.held_nodes.size or abs(scale - 1.0) < 1e-9:
-            return dq, acc1, v1
+            return dq, acc1, v1, None
         x = self.state.x
         m = M.diagonal().reshape(-1, 6)[:, 0]
         dq_s = np.zeros_like(dq).reshape(-1, 6)
@@ -250,14 +274,23 @@ class GeneralizedAlpha:
         acc1_s = ((1.0 - self.am) * a1_s + self.am * self.a - self.af * self.acc) / (1.0 - self.af)
         v1_s = v0 + h * ((1.0 - self.gamma) * self.a + self.gamma * a1_s)
 
-        def residual(dq_, acc_, v_):
+        def evaluated(dq_, acc_, v_):
             trial = model.displaced(self.state, dq_)
             trial.v = v_.reshape(-1, 6)
-            r = self._residual(t1, trial, M, acc_, self._evaluate(t1, trial, tangent=False))
-            return float(np.linalg.norm(r.reshape(-1, 6)[:, :3]))
-        if residual(dq_s, acc1_s, v1_s) < residual(dq, acc1, v1):
-            return dq_s, acc1_s, v1_s
-        return dq, acc1, v1
+            ev = self._evaluate(t1, trial, tangent=False)
+            return trial, ev, self._residual(t1, trial, acc_, ev)
+        # the constant-acceleration one wins ties
+        candidates = [(dq, acc1, v1), (dq_s, acc1_s, v1_s)]
+        self._predictor_age += 1
+        if (self._predictor_choice is not None and self._predictor_age < PREDICTOR_RECHECK
+                and self.last_iterations <= 2 and not self._refresh):
+            return (*candidates[self._predictor_choice], None)
+        self._predictor_age = 0
+        runs = [evaluated(*c) for c in candidates]
+        norms = [float(np.linalg.norm(r.reshape(-1, 6)[:, :3])) for _, _, r in runs]
+        best = int(np.argmin(norms))
+        self._predictor_choice = best
+        return (*candidates[best], runs[best])
 
     def _newton_correction(self, x, M, r, mass_factor):
         """Newton correction ``δ`` for the residual ``r`` (free DOF).
@@ -280,13 +313,7 @@ class GeneralizedAlpha:
             return self._lu.solve(-r)
         n = len(x)
         m = M.diagonal().reshape(n, 6)[:, 0]
-        if self.model.formulation == "linear":
-            # the linear model's rigid motions are those of its reference geometry, and its
-            # stiffness does not turn with the nodes
-            x = self.model.frame.node_xyz
-            Q = np.eye(3)
-        else:
-            Q = best_fit_rotation(self._lu_x, x, m)
+        x, Q = self.model.formulation.rigid_motion_frame(self.model.frame, self._lu_x, x, m)
         rel = x - (m[:, None] * x).sum(0) / m.sum()
         phi = np.zeros((n, 6, 6))
         for k in range(6):
@@ -332,7 +359,7 @@ class GeneralizedAlpha:
                     raise IntegrationFailed(self.t, f"Newton did not converge with step {h:.3g} s "
                                             f"(minimum step {self.s.min_step:.3g} s reached)")
                 continue
-            state1, acc1, a1, ev, iters, M = result
+            state1, acc1, a1, ev, iters = result
             if self.s.adaptive:
                 err = self._error(a1, h)
                 factor = 0.9 * (self.s.tolerance / max(err, 1e-300)) ** (1.0 / 3.0)
@@ -348,16 +375,14 @@ class GeneralizedAlpha:
                     self.h = h * max(factor, 0.5)
             break
         prev_t, prev_state = self.t, self.state
-        v1 = state1.v.ravel()
-        # Energy dissipated by damping over the step (trapezoid of v·f_damp).
-        power = ev.damping_power
-        if self.model.alpha:
-            power += self.model.alpha * float(v1 @ (M @ v1))
+        kinetic = self.model.kinetic_energy(prev_t + h, state1)
+        # Energy dissipated by damping over the step (trapezoid of v·f_damp; α vᵀ M v = 2 α T).
+        power = ev.damping_power + 2.0 * self.model.alpha * kinetic
         self.dissipated += 0.5 * h * (self._power + power)
         self._power = power
         self.t, self.state, self.acc, self.a = prev_t + h, state1, acc1, a1
         self.strain_energy = ev.strain_energy
-        self.kinetic_energy = kinetic_energy(M, state1.v)
+        self.kinetic_energy = kinetic
         self.last_iterations = iters
         self.stats.steps += 1
         self._mean_L0 = float(np.mean(self.model.sections(self.t).L0))

@@ -3,9 +3,10 @@ supports and loads, evaluated as residual and tangent for the solvers.
 
 Equation of motion (docs/modelling.md#equations-of-motion-and-solvers, thesis Eq. 3-4 in nonlinear form)::
 
-    M a + alpha M v + f_int(x, R; L0) + beta Bᵀ K_l B v = f_ext(t, x, v)
+    M(q) a + g(q, v) + alpha M(q) v + f_int(x, R; L0) + beta Bᵀ K_l B v = f_ext(t, x, v)
 
-with ``x`` node positions and ``R`` nodal rotations in the structure frame.
+with ``g`` the velocity-dependent inertia of a configuration-dependent mass
+(:mod:`structure.mass`; zero for the constant mass models), ``x`` node positions and ``R`` nodal rotations in the structure frame.
 """
 
 from __future__ import annotations
@@ -17,15 +18,13 @@ import numpy as np
 import scipy.sparse as sp
 
 from .assembly import SparsePattern
-from .beams import SectionProperties, consistent_mass, deformational_stiffness, lumped_mass
-from .corotational import (LinearKinematics, axial_geometric_tangent, corotational_kinematics,
-                           element_tangent, geometric_tangent)
+from .beams import SectionProperties, deformational_stiffness
+from .corotational import element_tangent
+from .corotational_kernel import KERNELS, edge_forces, edge_tangents
 from .errors import InvalidInput
+from .formulations import DEFAULT_FORMULATION, FORMULATIONS, GEOMETRIC_TANGENTS
 from .frame import Frame
-from .rotations import exp_so3
-
-FORMULATIONS = ("corotational", "linear")
-MASS_MODELS = ("consistent", "lumped")
+from .mass import DEFAULT_MASS_MODEL, MASS_MODELS
 
 #: A load is ``load(t, x, v) -> (n, 6)`` nodal forces (N) and moments (N m), global axes.
 Load = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
@@ -35,9 +34,10 @@ Load = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
 class State:
     """Configuration and velocity of all nodes.
 
-    ``x`` (n, 3) positions (m); ``rot`` nodal rotations, (n, 3, 3) matrices for the
-    corotational model or (n, 3) additive rotation vectors (rad) for the linear
-    one; ``v`` (n, 6) translational (m/s) and angular (rad/s) velocities.
+    ``x`` (n, 3) positions (m); ``rot`` nodal rotations in the representation owned
+    by the model's formulation (:mod:`structure.formulations`: (n, 3, 3) matrices for
+    ``Corotational``, (n, 3) additive rotation vectors (rad) for ``Linear``); ``v``
+    (n, 6) translational (m/s) and angular (rad/s) velocities.
     """
 
     x: np.ndarray
@@ -70,24 +70,34 @@ class StructuralModel:
     ----------
     frame : Frame
     sections : callable ``t -> SectionProperties`` (per element, SI)
-    formulation : ``"corotational"`` (objective, large rotations) or ``"linear"``
-        (small displacements about the initial geometry).
-    mass : ``"lumped"`` (diagonal, isotropic nodal inertia) or ``"consistent"``
-        (thesis Eq. 3-23 in the initial element axes).
+    formulation : a strategy of :mod:`structure.formulations` or its name in
+        :data:`~structure.formulations.FORMULATIONS`: ``"corotational"`` (objective,
+        large rotations) or ``"linear"`` (small displacements about the initial geometry).
+    mass : a name of :data:`structure.mass.MASS_MODELS`: ``"corotational"`` (default;
+        objective blended consistent mass in the current element axes), ``"lumped"``
+        (diagonal, isotropic nodal inertia) or ``"consistent"`` (thesis Eq. 3-23 in
+        the initial element axes).
     damping_alpha : mass-proportional Rayleigh coefficient (1/s).
     damping_beta : stiffness-proportional coefficient (s), applied to the
         deformation rate ``B v`` so rigid motions are undamped.
     held_nodes : node ids whose 6 DOF are fixed.
     loads : sequence of :data:`Load` callables.
+    kernel : ``"compiled"`` (default; the Numba per-edge loop of
+        :mod:`structure.corotational_kernel`, corotational formulation) or ``"numpy"``
+        (the vectorised path of :mod:`structure.corotational`).
     """
 
     def __init__(self, frame: Frame, sections: Callable[[float], SectionProperties],
-                 formulation="corotational", mass="lumped", damping_alpha=0.0,
-                 damping_beta=0.05, held_nodes: Sequence[int] = (), loads: Sequence[Load] = ()):
-        if formulation not in FORMULATIONS:
-            raise InvalidInput(f"formulation {formulation!r} is not one of {', '.join(FORMULATIONS)}")
+                 formulation=DEFAULT_FORMULATION, mass=DEFAULT_MASS_MODEL, damping_alpha=0.0,
+                 damping_beta=0.05, held_nodes: Sequence[int] = (), loads: Sequence[Load] = (),
+                 kernel: str = "compiled"):
+        if isinstance(formulation, str):
+            if formulation not in FORMULATIONS:
+                raise InvalidInput(f"formulation {formulation!r} is not one of "
+                                   f"{', '.join(FORMULATIONS)}")
+            formulation = FORMULATIONS[formulation]
         if mass not in MASS_MODELS:
-            raise InvalidInput(f"mass {mass!r} is not one of {', '.join(MASS_MODELS)}")
+            raise InvalidInput(f"mass {mass!r} is not one of {', '.join(map(repr, MASS_MODELS))}")
         if damping_alpha < 0 or damping_beta < 0:
             raise InvalidInput("damping coefficients must be non-negative")
         self.frame = frame
@@ -112,85 +122,88 @@ class StructuralModel:
         self._edge_frame0 = frame.element_frame0[first]
         self._edge_dofs = frame.element_dofs[first]
         self.pattern = SparsePattern(self._edge_dofs, frame.n_dof)
+        self._mass = MASS_MODELS[mass](self)
         self._mass_cache = None
+        self._stiffness_cache = None
+        if kernel not in KERNELS:
+            raise InvalidInput(f"kernel {kernel!r} is not one of {', '.join(KERNELS)}")
+        self.kernel = kernel
         held = np.asarray(held_nodes, dtype=np.int64)
         fixed = np.zeros(frame.n_dof, dtype=bool)
         if held.size:
             fixed[(6 * held[:, None] + np.arange(6)).ravel()] = True
         self.free = np.flatnonzero(~fixed)
         self.held_nodes = held
-        if formulation == "linear":
-            self._linear = LinearKinematics(self._edge_frame0, frame.reference_lengths[first])
+        self._kinematics = formulation.element_kinematics(
+            frame, self._edge_nodes, self._edge_frame0, self._edge_dofs, frame.reference_lengths[first])
 
     # -- states -------------------------------------------------------------------
     def initial_state(self, x=None) -> State:
         """State at rest in configuration ``x`` (default: the frame's nodes)."""
         n = self.frame.n_nodes
         x = self.frame.node_xyz.copy() if x is None else np.array(x, dtype=float)
-        rot = np.zeros((n, 3)) if self.formulation == "linear" else np.tile(np.eye(3), (n, 1, 1))
-        return State(x, rot, np.zeros((n, 6)))
+        return State(x, self.formulation.identity_rotations(n), np.zeros((n, 6)))
 
     def displaced(self, state: State, dq: np.ndarray) -> State:
         """Configuration updated by a DOF increment ``dq`` (n*6): translations added,
-        rotations composed with ``exp(dw)`` (corotational) or added (linear)."""
+        rotations composed by the formulation (``exp(dw) R`` or ``ψ + dw``)."""
         d = dq.reshape(-1, 6)
-        if self.formulation == "linear":
-            rot = state.rot + d[:, 3:]
-        else:
-            rot = exp_so3(d[:, 3:]) @ state.rot
-        return State(state.x + d[:, :3], rot, state.v)
+        return State(state.x + d[:, :3], self.formulation.compose(state.rot, d[:, 3:]), state.v)
 
-    # -- matrices -----------------------------------------------------------------
-    def mass_matrix(self, t: float) -> sp.csr_matrix:
-        """Global mass matrix (kg, kg m2) at time ``t``.
+    # -- inertia ------------------------------------------------------------------
+    def mass_matrix(self, t: float, state: State | None = None) -> sp.csr_matrix:
+        """Global mass matrix (kg, kg m, kg m2) at time ``t`` in configuration ``state``
+        (default: the frame's initial geometry; the constant mass models ignore it).
 
-        Cached for the sections object it was built from: a sections provider that
-        returns the same object for the same state (as :class:`CellArray` does) is
-        not asked to rebuild it.
+        Cached for the sections object (and configuration) it was built from: a
+        sections provider that returns the same object for the same state (as
+        :class:`CellArray` does) is not asked to rebuild it.
         """
         p = self.sections(t)
-        if self._mass_cache is not None and self._mass_cache[0] is p:
-            return self._mass_cache[1]
-        if self.mass_model == "lumped":
-            m, j = lumped_mass(p)
-            n = self.frame.n_nodes
-            ends = self.frame.element_nodes.T.ravel()
-            nodal = np.empty((n, 6))
-            nodal[:, :3] = np.bincount(ends, weights=np.tile(m, 2), minlength=n)[:, None]
-            nodal[:, 3:] = np.bincount(ends, weights=np.tile(j, 2), minlength=n)[:, None]
-            M = sp.diags(nodal.ravel()).tocsr()
-        else:
-            T = self._element_rotation_blocks()
-            Me = np.einsum("eji,ejk,ekl->eil", T, consistent_mass(p), T, optimize=True)
-            M = self.pattern.assemble_matrix(self._sum_over_edges(Me))
-        self._mass_cache = (p, M)
+        x = self.frame.node_xyz if state is None or self._mass.constant else state.x
+        if self._mass_cache is not None and self._mass_cache[0] is p and self._mass_cache[1] is x:
+            return self._mass_cache[2]
+        M = self._mass.matrix(p, x)
+        self._mass_cache = (p, x, M)
         return M
+
+    def inertial_force(self, t: float, state: State, acc: np.ndarray) -> np.ndarray:
+        """``M(q) acc + g(q, v)`` (n*6): the inertia force for nodal accelerations ``acc``
+        (n*6), with ``g`` the velocity terms of a configuration-dependent mass
+        (:mod:`structure.mass`; zero for the constant models).  Matrix-free."""
+        if self._mass.constant:
+            return self.mass_matrix(t) @ np.ravel(acc)
+        return self._mass.product(self.sections(t), state.x, acc, state.v)
+
+    def kinetic_energy(self, t: float, state: State) -> float:
+        """``½ vᵀ M(q) v`` (J)."""
+        v = state.v.ravel()
+        if self._mass.constant:
+            return kinetic_energy(self.mass_matrix(t), v)
+        return 0.5 * float(v @ self._mass.product(self.sections(t), state.x, v))
+
+    def momenta(self, t: float, state: State) -> tuple[np.ndarray, np.ndarray]:
+        """Linear momentum ``Σ p_x`` (kg m/s) and angular momentum about the origin
+        ``Σ (x × p_x + p_ω)`` (kg m²/s) of ``p = M(q) v``."""
+        p = (self.mass_matrix(t, state) @ state.v.ravel()).reshape(-1, 2, 3)
+        return p[:, 0].sum(0), (np.cross(state.x, p[:, 0]) + p[:, 1]).sum(0)
 
     def _sum_over_edges(self, per_element: np.ndarray) -> np.ndarray:
         """Sum per-element arrays (e, ...) over the elements sharing an edge."""
         shape = per_element.shape
         return (self._edge_sum @ per_element.reshape(shape[0], -1)).reshape((-1,) + shape[1:])
 
-    def _element_rotation_blocks(self) -> np.ndarray:
-        """``blockdiag(R0ᵀ)`` (e, 12, 12) taking global element DOF to initial local axes."""
-        R0T = np.swapaxes(self.frame.element_frame0, 1, 2)
-        T = np.zeros((self.frame.n_elements, 12, 12))
-        for k in range(4):
-            T[:, 3 * k:3 * k + 3, 3 * k:3 * k + 3] = R0T
-        return T
-
     def nodal_masses(self, t: float) -> np.ndarray:
-        """Translational mass share of each node (kg): the row sums of M's x rows."""
-        M = self.mass_matrix(t)
-        return np.asarray(M[0::6].sum(axis=1)).ravel()
+        """Translational mass share of each node (kg): the x momentum of each node when the
+        whole frame translates at 1 m/s along x, in the initial geometry."""
+        unit = np.zeros(self.frame.n_dof)
+        unit[0::6] = 1.0
+        return (self.mass_matrix(t) @ unit)[0::6]
 
     # -- internal forces ---------------------------------------------------------------
     def kinematics(self, state: State):
         """Kinematics of every edge with rest length 0: ``d[:, 0]`` is the chord length."""
-        if self.formulation == "linear":
-            u = np.concatenate([state.x - self.frame.node_xyz, state.rot], axis=1).ravel()
-            return self._linear(u[self._edge_dofs], 0.0)
-        return corotational_kinematics(state.x, state.rot, self._edge_nodes, self._edge_frame0, 0.0)
+        return self._kinematics(state)
 
     def evaluate(self, t: float, state: State, tangent: bool = False,
                  geometric: str = "consistent") -> Evaluation:
@@ -204,12 +217,15 @@ class StructuralModel:
         Per edge, ``f_l = K d - (Σ EA) e_axial`` with ``K = Σ K_l`` over the edge's
         elements: the axial force ``Σ EA/L0 (l - L0)`` of parallel elements.
         """
+        if geometric not in GEOMETRIC_TANGENTS:
+            raise InvalidInput(f"geometric {geometric!r} is not one of {', '.join(GEOMETRIC_TANGENTS)}")
         p = self.sections(t)
+        kl_e00, kl, ea = self._edge_stiffness(p)
+        if self.kernel == "compiled" and self.formulation.compiled:
+            return self._evaluate_compiled(p, state, tangent, geometric, kl_e00, kl, ea)
         kin = self.kinematics(state)
-        kl_e = deformational_stiffness(p)
-        kl = self._sum_over_edges(kl_e)
         f_local = np.matmul(kl, kin.d[:, :, None])[:, :, 0]
-        f_local[:, 0] -= self._edge_sum @ (p.E * p.A)
+        f_local[:, 0] -= ea
         total = f_local
         power = 0.0
         if self.beta:
@@ -222,14 +238,47 @@ class StructuralModel:
         if tangent:
             Km = element_tangent(kin, kl)
             C = self.pattern.assemble_matrix(self.beta * Km) if self.beta else None
-            if self.formulation == "corotational":
-                Km = Km + (geometric_tangent(kin, f_local) if geometric == "consistent"
-                           else axial_geometric_tangent(kin, f_local[:, 0]))
+            Kg = self.formulation.geometric_tangent(kin, f_local, geometric)
+            if Kg is not None:
+                Km = Km + Kg
             K = self.pattern.assemble_matrix(Km)
-        stretch = kin.d[self._edge_of, 0] - p.L0
-        energy = 0.5 * float(np.einsum("ei,ei->", kin.d[:, 1:], f_local[:, 1:])
-                             + np.dot(kl_e[:, 0, 0] * stretch, stretch))
-        return Evaluation(f, K, C, energy, power)
+        return Evaluation(f, K, C, self._strain_energy(p, kin.d, f_local, kl_e00), power)
+
+    def _evaluate_compiled(self, p, state, tangent, geometric, kl_e00, kl, ea):
+        """:meth:`evaluate` through the compiled per-edge loop (:mod:`structure.corotational_kernel`)."""
+        n_edges = len(self._edge_nodes)
+        force = np.empty((n_edges, 12))
+        d = np.empty((n_edges, 7))
+        f_local = np.empty((n_edges, 7))
+        power = edge_forces(state.x, state.rot, state.v, self._edge_nodes, self._edge_frame0, kl, ea,
+                            self.beta, force, d, f_local)
+        f = self.pattern.assemble_vector(force)
+        K = C = None
+        if tangent:
+            Km = np.empty((n_edges, 12, 12))
+            Kg = np.empty((n_edges, 12, 12))
+            edge_tangents(state.x, state.rot, self._edge_nodes, self._edge_frame0, kl, ea, Km, Kg)
+            C = self.pattern.assemble_matrix(self.beta * Km) if self.beta else None
+            if geometric == "consistent":
+                Kg = self.formulation.geometric_tangent(self.kinematics(state), f_local, geometric)
+            K = self.pattern.assemble_matrix(Km + Kg)
+        return Evaluation(f, K, C, self._strain_energy(p, d, f_local, kl_e00), float(power))
+
+    def _edge_stiffness(self, p):
+        """``(k_00 per element, K_l per edge (E, 7, 7), Σ EA per edge)``, cached per sections object
+        (:func:`structure.beams.deformational_stiffness` summed over parallel elements)."""
+        if self._stiffness_cache is None or self._stiffness_cache[0] is not p:
+            kl_e = deformational_stiffness(p)
+            self._stiffness_cache = (p, (kl_e[:, 0, 0].copy(), self._sum_over_edges(kl_e),
+                                         self._edge_sum @ (p.E * p.A)))
+        return self._stiffness_cache[1]
+
+    def _strain_energy(self, p, d, f_local, kl_e00):
+        """``½ Σ θ·m + ½ Σ_elements EA/L0 (l - L0)²`` (J) from the edge deformations ``d``."""
+        stretch = d[self._edge_of, 0] - p.L0
+        # (sums without BLAS: its threads wait on the solver's on a shared machine)
+        return 0.5 * float(np.einsum("ei,ei->", d[:, 1:], f_local[:, 1:])
+                           + np.einsum("e,e,e->", kl_e00, stretch, stretch))
 
     def external_force(self, t: float, state: State) -> np.ndarray:
         """Sum of the load callables at ``t`` (n*6)."""

@@ -17,10 +17,11 @@ damping. Its time derivative is ::
 
 (``ω`` the spatial angular velocity, ``f_int`` includes the stiffness damping
 ``β Bᵀ K_l B v``; the linear formulation adds rotation vectors, ``ψ̇ = ω``).
-Held DOF keep zero rates. Rigid-body rotation is integrated exactly up to the
-integrator's tolerance, since the nodal inertia is isotropic (lumped) or in
-the initial element axes (consistent) and no gyroscopic term is modelled —
-as in :class:`structure.integrators.GeneralizedAlpha`.
+Held DOF keep zero rates. With the configuration-dependent ``corotational``
+mass (:mod:`structure.mass`) ``M = M(q)`` and its velocity terms ``g(q, v)`` join
+the right-hand side, ``M(q) v̇ = f_ext - f_int - α M v - g``; the constant models
+(``lumped``, ``consistent``) have ``g = 0``.  Rigid-body rotation is integrated
+exactly up to the integrator's tolerance.
 
 Methods ``RK45`` and ``DOP853`` are explicit (their step is bounded by the
 stability limit ``h ≲ 3/(β ω_max²)`` of the stiffness damping); ``BDF`` and
@@ -49,8 +50,7 @@ from scipy.integrate import solve_ivp
 
 from .errors import IntegrationFailed, InvalidInput
 from .integrators import Sample, SolverStats
-from .model import State, StructuralModel, kinetic_energy
-from .rotations import exp_so3, skew, tangent_inverse
+from .model import State, StructuralModel
 
 METHODS = ("RK45", "DOP853", "BDF", "Radau")
 IMPLICIT = ("BDF", "Radau")
@@ -171,8 +171,7 @@ class ReferenceIntegrator:
         """Take the current ``state`` as the start of the next :meth:`advance` (after a
         velocity jump): held DOF at rest, energies of the state."""
         self.state.v.ravel()[self._fixed] = 0.0
-        M = self.model.mass_matrix(self.t)
-        self.kinetic_energy = kinetic_energy(M, self.state.v)
+        self.kinetic_energy = self.model.kinetic_energy(self.t, self.state)
         self.strain_energy = self.model.evaluate(self.t, self.state).strain_energy
 
     # -- the first-order system ----------------------------------------------------------
@@ -182,11 +181,7 @@ class ReferenceIntegrator:
         x = y[:3 * n].reshape(n, 3)
         psi = y[3 * n:6 * n].reshape(n, 3)
         v = y[6 * n:12 * n].reshape(n, 6)
-        if self.model.formulation == "linear":
-            rot = self._base + psi
-        else:
-            rot = exp_so3(psi) @ self._base
-        return State(x, rot, v), psi
+        return State(x, self.model.formulation.compose(self._base, psi), v), psi
 
     def _pack(self):
         n = self._n
@@ -210,21 +205,17 @@ class ReferenceIntegrator:
         self.stats.force_evaluations += 1
         model, n = self.model, self._n
         state, psi = self._unpack(y)
-        M = model.mass_matrix(t)
+        M = model.mass_matrix(t, state)
         ev = model.evaluate(t, state)
         v = state.v.ravel()
-        Mv = M @ v
-        f = model.external_force(t, state) - ev.f_int - model.alpha * Mv
-        omega = state.v[:, 3:]
-        if model.formulation == "linear":
-            psi_rate = omega
-        else:
-            psi_rate = np.einsum("nij,nj->ni", tangent_inverse(psi), omega)
+        # α M v + g(q, v): the mass-proportional damping and the velocity terms of the inertia
+        f = model.external_force(t, state) - ev.f_int - model.inertial_force(t, state, model.alpha * v)
+        psi_rate = model.formulation.rotation_vector_rate(psi, state.v[:, 3:])
         dy = np.empty_like(y)
         dy[:3 * n] = state.v[:, :3].ravel()
         dy[3 * n:6 * n] = psi_rate.ravel()
         dy[6 * n:12 * n] = self._accelerations(M, f)
-        dy[-1] = ev.damping_power + model.alpha * float(v @ Mv)
+        dy[-1] = ev.damping_power + model.alpha * float(v @ (M @ v))
         return dy
 
     def _jacobian(self, t, y):
@@ -247,12 +238,7 @@ class ReferenceIntegrator:
         inv_m[model.free] = 1.0 / M.diagonal()[model.free]
         inv_m = sp.diags(inv_m)
         eye = np.broadcast_to(np.eye(3), (n, 3, 3))
-        if model.formulation == "linear":
-            ts_inv, ts, psi_jac = eye, eye, np.zeros((n, 3, 3))
-        else:
-            ts_inv = tangent_inverse(psi)
-            ts = np.linalg.inv(ts_inv)
-            psi_jac = 0.5 * skew(state.v[:, 3:])
+        ts_inv, ts, psi_jac = model.formulation.rotation_vector_rate_jacobian(psi, state.v[:, 3:])
         Q = _node_blocks(eye, ts) @ self._to_y
         damping = model.alpha * M if ev.C_beta is None else ev.C_beta + model.alpha * M
         top = self._to_y.T
@@ -272,10 +258,9 @@ class ReferenceIntegrator:
 
     def _sample(self, ts, y):
         state, _ = self._unpack(y)
-        M = self.model.mass_matrix(ts)
         strain = self.model.evaluate(ts, state).strain_energy
         return Sample(float(ts), state.x.copy(), state.v[:, :3].copy(),
-                      kinetic_energy(M, state.v), strain, float(y[-1]), 0)
+                      self.model.kinetic_energy(ts, state), strain, float(y[-1]), 0)
 
     def _segment(self, t_end, sample_times):
         """Integrate to ``t_end`` with no breakpoint inside; samples at ``sample_times``."""

@@ -41,7 +41,7 @@ def test_check_bad_file_exits_2_with_one_line_and_no_traceback(tmp_path):
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1, result.stderr
     assert "Traceback" not in result.stderr
-    assert f"{path}: structure.mass: expected one of 'consistent', 'lumped'; found 'heavy'" \
+    assert f"{path}: structure.mass: expected one of 'corotational', 'lumped', 'consistent'; found 'heavy'" \
         in lines[0]
 
 

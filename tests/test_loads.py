@@ -55,8 +55,8 @@ def test_impact_gives_the_momentum_of_its_impulse(tmp_path):
     sim.integrator.advance(0.2)
     sim.apply_impulse(sim.structure.impacts[0])
     sim.integrator.advance(0.5)
-    m = sim.structure.model.nodal_masses(0.5)
-    momentum = (m[:, None] * sim.integrator.state.v[:, :3]).sum(axis=0)
+    # the linear momentum of p = M(q) v (the default mass depends on the configuration)
+    momentum, _ = sim.structure.model.momenta(0.5, sim.integrator.state)
     assert momentum == pytest.approx([0.01, 0.0, -0.02], abs=1e-12)
 
 

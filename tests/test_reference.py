@@ -24,7 +24,8 @@ def rod(held=(0,), beta=0.0):
     one = np.ones(1)
     p = SectionProperties(E * one, 0.4e6 * one, A * one, 1e-9 * one, 1e-9 * one, 2e-9 * one,
                           L * one, RHO * A * L * one)
-    return StructuralModel(chain(1, L), lambda t: p, damping_beta=beta, held_nodes=held)
+    return StructuralModel(chain(1, L), lambda t: p, mass="lumped", damping_beta=beta,
+                           held_nodes=held)
 
 
 @pytest.mark.parametrize("method, rtol", [("RK45", 1e-7), ("DOP853", 1e-9), ("BDF", 1e-7),
@@ -86,7 +87,9 @@ def test_bad_settings_are_named():
 def one_cell_scene(duration, inflation):
     """One silicone cell inflated from stowed in ``inflation`` s, run for ``duration`` s."""
     return silicone_scene("one_cell", f"{duration} s", (1, 1, 1), output_interval="0.0625 s",
-                          structure='damping_beta = "0.05 s"', rest=f"""
+                          # the lumped mass: these tests are about the integrators, and an
+                          # explicit method's step is set by the mass model's highest frequency
+                          structure='damping_beta = "0.05 s"\nmass = "lumped"', rest=f"""
 [[schedule]]
 kind = "inflate"
 duration = "{inflation} s"

@@ -129,7 +129,7 @@ class StructureSimulation:
 
     def solver_settings(self) -> dict:
         model, solver = self.structure.model, self.scene.solver
-        common = {"formulation": model.formulation, "mass": model.mass_model}
+        common = {"formulation": model.formulation.name, "mass": model.mass_model}
         if isinstance(self.integrator, ReferenceIntegrator):
             return {"integrator": f"solve_ivp {solver['integrator']}", "rtol": solver["rtol"],
                     "atol": solver["atol"], **common}
@@ -221,7 +221,7 @@ class StructureSimulation:
         J = np.zeros(model.frame.n_dof)
         J[6 * impact.node:6 * impact.node + 3] = impact.impulse
         free = model.free
-        M = model.mass_matrix(self.integrator.t)
+        M = model.mass_matrix(self.integrator.t, self.integrator.state)   # M(q) now
         dv = np.zeros_like(J)
         dv[free] = spla.spsolve(M[free][:, free].tocsc(), J[free])
         self.integrator.state.v += dv.reshape(-1, 6)

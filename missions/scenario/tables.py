@@ -20,7 +20,9 @@ from structure.control import CONTROL_LAWS
 from structure.cells import AIR_GAS_CONSTANT, DEFAULT_RIGID_FACTOR, KINDS as CELL_KINDS, CellDesign
 from structure.gas import PROFILES, Inflation
 from structure.integrators import AlphaSettings
-from structure.model import FORMULATIONS, MASS_MODELS, StructuralModel
+from structure.formulations import FORMULATIONS
+from structure.mass import MASS_MODELS
+from structure.model import StructuralModel
 from structure.reference import METHODS as REFERENCE_METHODS
 
 from missions.scenario.errors import ScenarioError
@@ -107,9 +109,8 @@ STRUCTURE = Table("structure", {
     "formulation": Field(Choice(*FORMULATIONS), _MODEL_DEFAULT["formulation"],
                          "beam kinematics (docs/modelling.md)"),
     "mass": Field(Choice(*MASS_MODELS), _MODEL_DEFAULT["mass"],
-                  "mass matrix: lumped (isotropic nodal inertia, exact momentum "
-                  "conservation at large rotation) or consistent (Eq. 3-23 in the "
-                  "initial element axes)"),
+                  "mass model: corotational (objective, frequencies within 3 % of a "
+                  "converged frame), lumped or consistent in the initial axes (docs/modelling.md)"),
     "initial": Field(Choice("stowed", "inflated"), "stowed",
                      "initial gas state: no gas, or every non-broken cell at its inflated mass"),
     "cell_radius": Field(Quantity("length", 0, exclusive=True), REQUIRED,
