@@ -87,3 +87,92 @@ def illuminated_fraction(points, r_sun, body_radius, sun_radius=SUN_RADIUS, mode
                 - cp * y)
         nu[partial] = np.clip(1.0 - area / (np.pi * ap * ap), 0.0, 1.0)
     return float(nu[0]) if single else nu
+
+
+# --------------------------------------------------------------------------- shadow events
+
+#: Boundaries of the shadow, and the events of crossing them (entry: from lit to shadowed).
+BOUNDARIES = ("penumbra", "umbra")
+EVENT_KINDS = ("penumbra_entry", "umbra_entry", "umbra_exit", "penumbra_exit")
+
+
+def shadow_margins(points, r_sun, body_radius, sun_radius=SUN_RADIUS, model="conical"):
+    """Signed angular distances (rad) of points from the shadow boundaries; > 0 outside.
+
+    Conical model, with a, b, c of :func:`illuminated_fraction`: the penumbra
+    (outer) boundary is the external tangency of the two discs, margin
+    c − (a + b); the umbra boundary is the internal tangency, margin
+    c − (b − a) (never reached where a > b: there the shadow is annular).
+    Cylindrical model: for |r| > R_B, the point is in the cylinder behind the
+    body iff its angle θ from the anti-Sun direction −ŝ is below b = asin(R_B/|r|)
+    (r·ŝ < 0 and |r| sin θ < R_B); margin θ − b, its only boundary, "umbra".
+    Both margins are smooth in the point's position, so their roots are the
+    crossing times (:func:`shadow_crossings`).
+
+    Returns a dict boundary -> (n,) array (rad), for the boundaries of the model.
+    """
+    if model not in MODELS:
+        raise UnknownChoice("shadow model", model, MODELS)
+    p = np.atleast_2d(np.asarray(points, dtype=float))
+    s = np.asarray(r_sun, dtype=float)
+    rn = np.linalg.norm(p, axis=-1)
+    b = np.arcsin(np.minimum(body_radius / rn, 1.0))
+    if model == "cylindrical":
+        anti = -s / np.linalg.norm(s)
+        theta = np.arctan2(np.linalg.norm(np.cross(p, anti), axis=-1), p @ anti)
+        return {"umbra": theta - b}
+    d = s - p
+    a = np.arcsin(np.minimum(sun_radius / np.linalg.norm(d, axis=-1), 1.0))
+    c = np.arctan2(np.linalg.norm(np.cross(p, d), axis=-1), -np.einsum("ij,ij->i", p, d))
+    return {"penumbra": c - (a + b), "umbra": c - (b - a)}
+
+
+def shadow_crossings(position_of_t, t0, t1, r_sun_of_t, body_radius, model="conical",
+                     sun_radius=SUN_RADIUS, samples=4, time_tolerance=1e-4):
+    """Times in (t0, t1] at which moving points cross the shadow's boundaries.
+
+    The margins of :func:`shadow_margins` are sampled at ``samples + 1`` equally
+    spaced times; each sub-interval over which a point's margin changes sign is
+    refined by Brent's method (Brent 1973, ch. 4; :func:`scipy.optimize.brentq`)
+    to ``time_tolerance`` (s).  A point that enters and leaves a boundary within
+    one sub-interval is not seen: choose ``samples`` so that a sub-interval is
+    shorter than the shortest crossing of interest (the 8 s penumbra in LEO).
+
+    Parameters
+    ----------
+    position_of_t : callable
+        t (s) -> (n, 3) positions (m) relative to the occulting body's centre.
+    t0, t1 : float
+        The interval (s), t0 < t1.
+    r_sun_of_t : callable
+        t (s) -> (3,) Sun position (m) relative to the body's centre.
+    body_radius, sun_radius : float
+        Radii (m) of the occulting body and the Sun.
+    model : {"conical", "cylindrical"}
+
+    Returns
+    -------
+    list of (t, point index, kind) sorted by time, kind one of :data:`EVENT_KINDS`.
+    """
+    from scipy.optimize import brentq
+
+    if not t1 > t0:
+        raise InvalidInput(f"shadow_crossings: t1 = {t1!r} s must be after t0 = {t0!r} s")
+    if int(samples) < 1:
+        raise InvalidInput(f"shadow_crossings: samples must be >= 1, got {samples!r}")
+
+    def margins(t):
+        return shadow_margins(position_of_t(t), r_sun_of_t(t), body_radius, sun_radius, model)
+
+    times = np.linspace(t0, t1, int(samples) + 1)
+    values = [margins(t) for t in times]
+    events = []
+    for boundary in values[0]:
+        for k in range(len(times) - 1):
+            before, after = values[k][boundary], values[k + 1][boundary]
+            for i in np.flatnonzero((before > 0.0) != (after > 0.0)):
+                t = brentq(lambda s: margins(s)[boundary][i], times[k], times[k + 1],
+                           xtol=time_tolerance)
+                events.append((float(t), int(i),
+                               f"{boundary}_{'entry' if before[i] > 0.0 else 'exit'}"))
+    return sorted(events)

@@ -9,7 +9,8 @@ from scipy.optimize import brentq
 from orbit.bodies import EARTH
 from orbit.errors import UnknownChoice
 from orbit.propagator import circular_velocity
-from orbit.shadow import SUN_RADIUS, illuminated_fraction
+from orbit.shadow import (EVENT_KINDS, SUN_RADIUS, illuminated_fraction, shadow_crossings,
+                          shadow_margins)
 from orbit.sun import AU
 
 
@@ -108,6 +109,70 @@ def test_leo_umbra_and_penumbra_durations_against_shadow_cones():
     assert nu_at(math.pi / 2) == 1.0
     # the cylindrical umbra is bounded by φ = asin(R_E/r): between the two cone boundaries
     assert phi_u < math.asin(RE / r) < phi_p
+
+
+def _leo_cone_angles(r):
+    """Angles φ_u, φ_p (rad) from the anti-Sun axis at which a point at radius r in the Sun's
+    plane crosses the umbral and penumbral cones tangent to Earth and Sun (as above)."""
+    D, RE, RS = AU, EARTH.radius, SUN_RADIUS
+    Lu, au_ = RE * D / (RS - RE), math.asin((RS - RE) / D)
+    Lp, ap_ = RE * D / (RS + RE), math.asin((RS + RE) / D)
+    phi_u = brentq(lambda f: r * math.sin(f) - (Lu - r * math.cos(f)) * math.tan(au_), 0.1, 1.5,
+                   xtol=1e-14)
+    phi_p = brentq(lambda f: r * math.sin(f) - (r * math.cos(f) + Lp) * math.tan(ap_), 0.1, 1.5,
+                   xtol=1e-14)
+    return phi_u, phi_p
+
+
+@pytest.mark.parametrize("model", ["conical", "cylindrical"])
+def test_leo_shadow_crossings_at_the_cone_and_cylinder_boundaries_to_1_ms(model):
+    # Two points on a 6771 km circular orbit through the anti-Sun axis (angle φ = n t from
+    # it, the second 30 s behind the first). Conical: the events are the tangent cones'
+    # crossings at φ = ∓φ_p (penumbra) and ∓φ_u (umbra): umbra 2160.11 s and penumbra
+    # 8.208 s per crossing (test above). Cylindrical: φ = ∓asin(R_E/r). All to 1 ms.
+    r, sun = 6771e3, np.array([AU, 0.0, 0.0])
+    n = circular_velocity(EARTH.gm, r) / r
+    lag = np.array([0.0, 30.0])
+
+    def positions(t):
+        phi = n * (t - lag)
+        return np.stack((-r * np.cos(phi), r * np.sin(phi), np.zeros(2)), axis=1)
+
+    T = 2.0 * math.pi / n
+    events = []
+    for t0 in np.arange(-0.25 * T, 0.25 * T, 20.0):   # 20 s intervals, as a coupling would
+        events += shadow_crossings(positions, t0, t0 + 20.0, lambda t: sun, EARTH.radius,
+                                   model=model, samples=4)
+    phi_u, phi_p = _leo_cone_angles(r)
+    if model == "conical":
+        expected = {"penumbra_entry": -phi_p, "umbra_entry": -phi_u, "umbra_exit": phi_u,
+                    "penumbra_exit": phi_p}
+    else:
+        phi_c = math.asin(EARTH.radius / r)
+        expected = {"umbra_entry": -phi_c, "umbra_exit": phi_c}
+    assert len(events) == 2 * len(expected)
+    for t, i, kind in events:
+        assert kind in EVENT_KINDS
+        assert t == pytest.approx(expected[kind] / n + lag[i], abs=1e-3)
+    if model == "conical":
+        umbra = [t for t, i, k in events if i == 0 and k.startswith("umbra")]
+        assert umbra[1] - umbra[0] == pytest.approx(2160.11, abs=0.01)
+
+
+def test_shadow_margins_agree_with_the_illuminated_fraction():
+    # ν = 1 exactly where the penumbra margin is positive, ν = 0 where the umbra margin is
+    # not (the two descriptions of the same disc geometry, Montenbruck & Gill §3.4.2)
+    r, sun = 6771e3, np.array([AU, 0.0, 0.0])
+    phi = np.linspace(1.0, 1.4, 2001)
+    pts = np.stack((-r * np.cos(phi), r * np.sin(phi), np.zeros_like(phi)), axis=1)
+    nu = illuminated_fraction(pts, sun, EARTH.radius)
+    m = shadow_margins(pts, sun, EARTH.radius)
+    np.testing.assert_array_equal(nu == 1.0, m["penumbra"] >= 0.0)
+    np.testing.assert_array_equal(nu == 0.0, m["umbra"] <= 0.0)
+    cyl = illuminated_fraction(pts, sun, EARTH.radius, model="cylindrical")
+    np.testing.assert_array_equal(cyl == 0.0,
+                                  shadow_margins(pts, sun, EARTH.radius, model="cylindrical")
+                                  ["umbra"] < 0.0)
 
 
 def test_bad_model_and_point_inside_body():
