@@ -16,6 +16,19 @@ def point_mass_acceleration(gm, r):
     return -gm * r / d**3
 
 
+def point_mass_jerk(gm, r, v):
+    """Time derivative of the point-mass gravity along a motion (r, v), m/s³:
+
+        d/dt(−μ r/|r|³) = −(μ/|r|³)·(v − 3 (r·v) r/|r|²)
+
+    (differentiating g(r) = −μ r/|r|³; Battin 1999, §2.3 for the two-body motion).
+    """
+    r = np.asarray(r, dtype=float)
+    v = np.asarray(v, dtype=float)
+    r2 = float(r @ r)
+    return -gm / (r2 * np.sqrt(r2)) * (v - 3.0 * float(r @ v) / r2 * r)
+
+
 def j2_acceleration(gm, j2, radius, r):
     """Perturbing acceleration of the J2 zonal harmonic (m/s²), z the body's spin axis.
 

@@ -10,6 +10,7 @@ loads, the extended-body correction ḡ − g(R)) and J2 act on the test particl
 through REBOUND's ``additional_forces``.
 """
 
+import bisect
 import math
 
 import numpy as np
@@ -39,6 +40,43 @@ def specific_energy(gm, r, v):
     r = np.asarray(r, dtype=float)
     v = np.asarray(v, dtype=float)
     return 0.5 * float(v @ v) - gm / float(np.linalg.norm(r))
+
+
+class PiecewiseLinearAcceleration:
+    """An acceleration a(t) (m/s², orbit frame) linear in time between knots.
+
+    ``times`` (k,) non-decreasing (s) and ``values`` (k, 3) (m/s²); a(t) is the
+    linear interpolation between consecutive knots and constant beyond the
+    ends.  Two knots a small time apart carry a jump (a shadow boundary of the
+    cylindrical model).  Evaluated in pure Python inside REBOUND's force
+    callback (no array is built per evaluation).
+    """
+
+    def __init__(self, times, values):
+        t = np.asarray(times, dtype=float)
+        a = np.asarray(values, dtype=float)
+        if t.ndim != 1 or a.shape != (len(t), 3) or len(t) == 0:
+            raise InvalidInput(f"piecewise-linear acceleration: times (k,) and values (k, 3) "
+                               f"expected, got shapes {t.shape} and {a.shape}")
+        if np.any(np.diff(t) < 0.0) or not np.all(np.isfinite(a)):
+            raise InvalidInput("piecewise-linear acceleration: times must not decrease and "
+                               "values must be finite")
+        self.times = t.tolist()
+        self.values = [tuple(row) for row in a.tolist()]
+
+    def at(self, t):
+        """a(t) as a tuple of three floats."""
+        ts, vs = self.times, self.values
+        if t <= ts[0]:
+            return vs[0]
+        if t >= ts[-1]:
+            return vs[-1]
+        j = bisect.bisect_right(ts, t)
+        t0, t1 = ts[j - 1], ts[j]
+        w = (t - t0) / (t1 - t0)
+        a0, a1 = vs[j - 1], vs[j]
+        return (a0[0] + w * (a1[0] - a0[0]), a0[1] + w * (a1[1] - a0[1]),
+                a0[2] + w * (a1[2] - a0[2]))
 
 
 def _vector3(name, value):
@@ -105,13 +143,17 @@ class ComPropagator:
     def set_extra_acceleration(self, a, velocity_dependent=True):
         """Set the non-gravitational acceleration (m/s²) felt by the COM.
 
-        ``a`` is ``None`` (none), a constant 3-vector in the orbit frame, or a
-        callable ``a(t, r, v) -> (3,)`` with t in s and (r, v) the COM state
+        ``a`` is ``None`` (none), a constant 3-vector in the orbit frame, a
+        :class:`PiecewiseLinearAcceleration` of time, or a callable
+        ``a(t, r, v) -> (3,)`` with t in s and (r, v) the COM state
         relative to the primary. For a callable, REBOUND is told the force
         depends on velocity (drag) unless ``velocity_dependent=False``. The
         value holds until changed: the coupling loop sets it per interval.
         """
-        if a is None or callable(a):
+        if isinstance(a, PiecewiseLinearAcceleration):
+            self._extra = a
+            self._velocity_dependent = False
+        elif a is None or callable(a):
             self._extra = a
             self._velocity_dependent = bool(velocity_dependent) and a is not None
         else:
@@ -144,7 +186,9 @@ class ComPropagator:
             az += k * z * (3.0 - s)
         extra = self._extra
         if extra is not None:
-            if callable(extra):
+            if isinstance(extra, PiecewiseLinearAcceleration):
+                e0, e1, e2 = extra.at(sim.t)
+            elif callable(extra):
                 try:
                     e = extra(sim.t, np.array((x, y, z)),
                               np.array((p1.vx - p0.vx, p1.vy - p0.vy, p1.vz - p0.vz)))

@@ -63,12 +63,13 @@ step = "0.01 s"
 """
 
 
-def run_orbit(scene):
-    """Run ``scene`` through its OrbitSimulation; returns (simulation, recorder)."""
+def run_orbit(scene, scheme=None):
+    """Run ``scene`` through its OrbitSimulation (coupling ``scheme``, default the
+    default scheme); returns (simulation, recorder)."""
     from missions.run.coupling import OrbitSimulation
     from missions.output.dataset import Recorder
 
-    sim = OrbitSimulation(scene)
+    sim = OrbitSimulation(scene) if scheme is None else OrbitSimulation(scene, scheme)
     recorder = Recorder()
     sim.run(recorder)
     return sim, recorder

@@ -86,15 +86,16 @@ def test_a_scene_without_srp_or_drag_builds_and_evaluates_neither():
     assert atm == "True" and msis == "False"   # exponential model: pymsis still not imported
 
 
-def com_at_end(coupling_step):
+def com_at_end(coupling_step, scheme="constant"):
     scene = load_scene("apophis_flyby", [*SMALL_DISH, f'solver.coupling_step="{coupling_step} s"',
                                          'solver.max_step="0.25 s"'])
-    sim, _ = run(scene)
+    sim, _ = run(scene, scheme)
     return sim.coupling.orbit.state()[0]
 
 
 def test_refining_the_coupling_step_converges_at_first_order():
-    """Error of the COM after a shadow entry against a 0.25 s coupling step."""
+    """Error of the COM after a shadow entry against a 0.25 s coupling step, with the force
+    held constant over each interval (coupling scheme "constant")."""
     reference = com_at_end(0.25)
     errors = [np.linalg.norm(com_at_end(h) - reference) for h in (4.0, 2.0, 1.0)]
     ratios = errors[0] / errors[1], errors[1] / errors[2]
@@ -127,3 +128,77 @@ def test_collision_is_an_orbit_error():
     from orbit.errors import OrbitError
 
     assert issubclass(SurfaceCollision, OrbitError)
+
+
+# --------------------------------------------------------------------------- shadow events
+
+def leo_eclipse_scene(model, theta=1.34, extra=()):
+    """One cell on the 6771 km circular orbit (starting on +x, moving along +y) with the Sun
+    fixed in the orbit plane so that the shadow's axis is at the orbit angle ``theta``."""
+    d = (-float(np.cos(theta)), -float(np.sin(theta)))
+    return load_scene("leo_single_cell", [
+        'scene.duration="200 s"', 'scene.output_interval="20 s"',
+        f'orbit.sun={{direction=[{d[0]!r}, {d[1]!r}, 0.0], distance="1 au"}}',
+        "effects.srp=true", f'effects.shadow="{model}"', 'solver.coupling_step="20 s"', *extra])
+
+
+@pytest.mark.parametrize("model", ["conical", "cylindrical"])
+def test_leo_shadow_entries_of_every_face_at_the_cone_and_cylinder_crossings(model):
+    """The faces' events of a coupled LEO run at the analytic crossings to 1 ms: the
+    penumbral and umbral cones tangent to Earth and Sun (test_orbit_shadow), the cylinder
+    at φ = asin(R_E/r); a face centre (±0.12 m from the COM) is ≤ 2e-5 s off the COM's
+    time at 7.7 km/s, and SRP (1e-4 m/s²) moves the COM < 0.5 m (< 1e-4 s) in 100 s."""
+    from orbit.bodies import EARTH
+    from orbit.propagator import circular_velocity
+    from test_orbit_shadow import leo_cone_angles
+
+    r = 6771e3
+    n = circular_velocity(EARTH.gm, r) / r
+    sim, _ = run(leo_eclipse_scene(model))
+    events = sim.coupling.shadow_events
+    phi_u, phi_p = leo_cone_angles(r)
+    if model == "conical":
+        expected = {"penumbra_entry": phi_p, "umbra_entry": phi_u}
+    else:
+        expected = {"umbra_entry": np.arcsin(EARTH.radius / r)}
+    assert sorted({k for _, _, k in events}) == sorted(expected)
+    assert len(events) == 6 * len(expected)               # each of the cell's 6 faces
+    for t, face, kind in events:
+        assert t == pytest.approx((1.34 - expected[kind]) / n, abs=1e-3)
+
+
+def test_shadow_events_are_written_to_the_dataset(tmp_path):
+    result = run_scene(leo_eclipse_scene("conical"), tmp_path / "eclipse.nc", quiet=True)
+    assert result.complete
+    ds = xr.open_dataset(tmp_path / "eclipse.nc")
+    assert ds.shadow_event_time.dims == ("shadow_event",) and ds.sizes["shadow_event"] == 12
+    assert set(ds.shadow_event_kind.values) == {"penumbra_entry", "umbra_entry"}
+    assert set(ds.shadow_event_face.values) == set(range(6))
+    assert ds.shadow_event_time.attrs["units"] == "s"
+
+
+def test_the_linear_scheme_converges_at_second_order():
+    """COM after the shadow entry of the small dish against a 0.25 s coupling step: with the
+    acceleration linear over each interval (trapezoidal in the force) the error falls ~4×
+    per halving where it fell 2× with the force held (the test above)."""
+    reference = com_at_end(0.25, "linear")
+    errors = [np.linalg.norm(com_at_end(h, "linear") - reference) for h in (4.0, 2.0, 1.0)]
+    print("linear-scheme coupling-step errors (m)", errors)
+    assert errors[0] > errors[1] > errors[2]
+    assert all(3.0 < errors[i] / errors[i + 1] < 5.5 for i in range(2))
+    assert errors[1] < 0.01 * np.linalg.norm(com_at_end(2.0) - reference)
+
+
+def test_shadow_entry_times_agree_with_a_ten_times_smaller_coupling_step():
+    """Each face's shadow events of the small dish at coupling steps 2 s and 0.2 s: the
+    same events, at times within 0.1 s (issue 9's criterion; measured ≤ 1 ms, see
+    docs/orbit_coupling.md)."""
+    def events(h):
+        scene = load_scene("apophis_flyby", [*SMALL_DISH, f'solver.coupling_step="{h} s"'])
+        return {(f, k): t for t, f, k in run(scene, "events")[0].coupling.shadow_events}
+
+    coarse, fine = events(2.0), events(0.2)
+    assert coarse.keys() == fine.keys() and len(coarse) >= 16
+    worst = max(abs(coarse[e] - fine[e]) for e in coarse)
+    print("largest shadow-event time difference, 2 s vs 0.2 s coupling step:", worst, "s")
+    assert worst < 0.1

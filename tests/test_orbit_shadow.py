@@ -111,7 +111,7 @@ def test_leo_umbra_and_penumbra_durations_against_shadow_cones():
     assert phi_u < math.asin(RE / r) < phi_p
 
 
-def _leo_cone_angles(r):
+def leo_cone_angles(r):
     """Angles φ_u, φ_p (rad) from the anti-Sun axis at which a point at radius r in the Sun's
     plane crosses the umbral and penumbral cones tangent to Earth and Sun (as above)."""
     D, RE, RS = AU, EARTH.radius, SUN_RADIUS
@@ -143,7 +143,7 @@ def test_leo_shadow_crossings_at_the_cone_and_cylinder_boundaries_to_1_ms(model)
     for t0 in np.arange(-0.25 * T, 0.25 * T, 20.0):   # 20 s intervals, as a coupling would
         events += shadow_crossings(positions, t0, t0 + 20.0, lambda t: sun, EARTH.radius,
                                    model=model, samples=4)
-    phi_u, phi_p = _leo_cone_angles(r)
+    phi_u, phi_p = leo_cone_angles(r)
     if model == "conical":
         expected = {"penumbra_entry": -phi_p, "umbra_entry": -phi_u, "umbra_exit": phi_u,
                     "penumbra_exit": phi_p}

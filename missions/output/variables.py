@@ -15,6 +15,8 @@ netCDF gives each dimension one size, so the corner dimensions are
 
 from dataclasses import dataclass
 
+from orbit.shadow import EVENT_KINDS
+
 
 @dataclass(frozen=True)
 class Variable:
@@ -83,6 +85,14 @@ VARIABLES = {
     "srp_force": Variable((_T, "xyz"), "N", "total solar radiation pressure force",
                           frame="orbit"),
     "drag_force": Variable((_T, "xyz"), "N", "total atmospheric drag force", frame="orbit"),
+    # shadow events (coupling scheme "events": missions.run.coupling)
+    "shadow_event_time": Variable(("shadow_event",), "s", "time since the scene epoch at "
+                                  "which an exterior face centre crosses a shadow boundary "
+                                  "(located to 0.1 ms on the predicted motion)"),
+    "shadow_event_face": Variable(("shadow_event",), "1", "exterior face (0-based, as "
+                                  "face_nodes) of the shadow event"),
+    "shadow_event_kind": Variable(("shadow_event",), "1", "kind of the shadow event ("
+                                  + ", ".join(EVENT_KINDS) + ")"),
     # control and solver
     "control_error": Variable((_T, "cell"), "m", "shape-control error: distance of the cell's "
                               "top-face centre to the target surface"),

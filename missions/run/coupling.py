@@ -4,51 +4,34 @@ Frames (SPEC §2): REBOUND carries the centre of mass (COM) in the orbit frame
 (inertial, primary-centred); the structure is integrated in the structure frame
 (axes parallel to the orbit frame, origin at the COM).
 
-**Staggered stepping.**  The run is cut into coupling intervals
-``[t_k, t_k+1]`` of ``solver.coupling_step`` (default: the output interval, else
-``solver.max_step``).  At ``t_k`` (:meth:`OrbitCoupling.begin_segment`) the
-layer takes the COM state ``(R_k, V_k)`` from REBOUND, the Sun position and the
-air density, and evaluates the net non-gravitational force ``F_k`` (SRP + drag)
-on the structure's current shape.  The structure then advances over the
-interval with loads evaluated from that environment, and REBOUND advances the
-COM over the same interval with ``F_k/M`` held constant (plus the
-extended-body correction, below).  So a shadow boundary never falls inside an
-orbit step with a varying force: REBOUND integrates a smooth field over each
-interval, and the penumbra is resolved by the coupling step (explicit,
-first-order in it: the error halves with the step; tests/test_coupling.py).
+**Staggered stepping** (docs/orbit_coupling.md): coupling intervals ``[t_k, t_k+1]``
+of ``solver.coupling_step``.  At ``t_k`` (:meth:`OrbitCoupling.begin_segment`) the
+COM state comes from REBOUND, with the Sun and the air density; the structure
+advances over the interval under loads from that environment, and REBOUND
+advances the COM with the extra acceleration of the coupling scheme
+(:mod:`missions.run.com_schemes`; default: linear in time with knots at the
+faces' located shadow crossings).
 
-**Relative loads** on node ``i`` (mass share ``m_i``, ``M = Σ m_i``, position
-``x_i`` in the structure frame), in N:
+**Relative loads** on node ``i`` (mass share ``m_i``, ``M = Σ m_i``), in N:
+``m_i·(g(R + x_i) − ḡ)`` (gravity gradient, :func:`orbit.gravity.relative_gravity_loads`)
+plus each face's SRP/drag shared by its 4 nodes, minus ``m_i/M`` of their total: they
+sum to zero, so the COM stays at the origin.  Face forces follow the current shape;
+the loads see the COM at ``R(t) = R_k + V_k τ + A_k τ²/2 + J_k τ³/6`` (τ = t − t_k,
+``J_k`` the point-mass jerk; error ≈ n⁴|R|τ⁴/24, 0.05 m for τ = 20 s in LEO).
 
-    f_i = m_i·(g(R + x_i) − ḡ)             gravity gradient, ḡ = Σ m_j g(R + x_j)/M
-        + Σ_faces ∋ i F_face/4 − (m_i/M)·Σ_faces F_face        SRP and drag
+**COM acceleration** (REBOUND): the primary's point gravity g(R) (+ J2), the
+surface forces over M and, with ``effects.extended_body``, the correction
+``ḡ(R) − g(R)`` on the node offsets ``x_i + v_i τ`` extrapolated from ``t_k``.
 
-(:func:`orbit.gravity.relative_gravity_loads`, cancellation-free).  They sum to
-zero, so the COM stays at the structure frame's origin.  Face forces use the
-faces' current centres, normals and areas from the node positions (follower
-loads, re-evaluated in every Newton iteration).  Within an interval the loads
-see the COM at ``R(t) = R_k + V_k τ + A_k τ²/2`` (τ = t − t_k, ``A_k`` the COM
-acceleration at ``t_k``): the gravity-gradient direction follows the orbit
-instead of lagging by up to one coupling step (the Taylor error, ≈ |d³R/dt³|τ³/6,
-is 2 m in position, 3e-7 rad in direction, for τ = 10 s in LEO).
-
-**COM acceleration** (REBOUND): the primary's point gravity g(R) (+ J2),
-``F_k/M``, and with ``effects.extended_body`` the correction ``ḡ(R) − g(R)``
-evaluated by REBOUND at its own R with the node offsets ``x_i + v_i τ``
-extrapolated from ``t_k`` (a beam turning with the orbit keeps its angle to the
-radius to O((ωτ)²) instead of O(ωτ)).
-
-**Reference orbit**: a second REBOUND propagation of the same initial state
-with the same gravity model and no extra forces; ``com_deviation`` is the COM
-minus that reference, in the reference's RSW axes.
+**Reference orbit**: the same initial state and gravity without extra forces;
+``com_deviation`` is the COM minus it, in its RSW axes.
 
 **Events**: a node below the primary's surface at the end of an interval ends
-the run (:class:`SurfaceCollision`) after the samples up to then are recorded.
+the run (:class:`SurfaceCollision`) after the samples up to then are recorded;
+the located shadow crossings are written as ``shadow_event_*``.
 
-Only what the scene lists is built: no Sun, shadow or SRP evaluation without
-``effects.srp``, no atmosphere model (and no :mod:`pymsis`, not even
-:mod:`orbit.atmosphere`) without ``effects.drag``, no load callable at all
-without gravity gradient, SRP or drag.
+Only what the scene lists is built (docs/orbit_coupling.md): no Sun, shadow or
+SRP without ``effects.srp``, no atmosphere module without ``effects.drag``.
 """
 
 from __future__ import annotations
@@ -60,8 +43,9 @@ import scipy.sparse as sp
 
 from orbit.errors import InvalidInput, OrbitError
 from orbit.frames import rsw_basis
-from orbit.gravity import j2_acceleration, point_mass_acceleration, relative_gravity_loads
-from orbit.propagator import ComPropagator
+from orbit.gravity import (j2_acceleration, point_mass_acceleration, point_mass_jerk,
+                           relative_gravity_loads)
+from orbit.propagator import ComPropagator, PiecewiseLinearAcceleration
 from orbit.srp import solar_pressure
 from orbit.surface import drag_surface_forces, srp_surface_forces
 from structure.faces import face_geometry
@@ -69,6 +53,10 @@ from structure.rotations import quaternion_to_matrix
 
 from missions.run.attitude import best_fit_quaternion, rsw_angles
 from missions.run.build import build_structure
+from missions.run.com_schemes import (COUPLING_SCHEMES, DEFAULT_COUPLING_SCHEME,
+                                      DEFAULT_LOAD_UPDATES, LOAD_UPDATES,
+                                      constant_extra_acceleration, interval_end, knot_times,
+                                      predicted_shadow_events, shadow_event_variables)
 from missions.run.orbit_scene import (atmosphere_model, default_coupling_step, initial_attitude,
                                       initial_com_state, primary_body, sun_model)
 from missions.run.simulation import StructureSimulation
@@ -94,9 +82,18 @@ class OrbitCoupling:
         Initial COM state (m, m/s), orbit frame.
     state0 : structure.model.State
         Initial structure state (structure frame).
+    scheme, load_updates : str
+        One of :data:`COUPLING_SCHEMES` and of :data:`LOAD_UPDATES`.
     """
 
-    def __init__(self, scene, structure, r0, v0, state0):
+    def __init__(self, scene, structure, r0, v0, state0, scheme=DEFAULT_COUPLING_SCHEME,
+                 load_updates=DEFAULT_LOAD_UPDATES):
+        for name, value, choices in (("coupling scheme", scheme, COUPLING_SCHEMES),
+                                     ("load updates", load_updates, LOAD_UPDATES)):
+            if value not in choices:
+                raise InvalidInput(f"{name}: expected one of {', '.join(choices)}, got {value!r}")
+        self.scheme, self.load_updates = scheme, load_updates
+        self._loads_at = (None, None)
         effects = scene.effects
         self.body = primary_body(scene.orbit)
         self.j2 = effects["gravity"] == "j2"
@@ -121,6 +118,10 @@ class OrbitCoupling:
         self.evaluations = {"gravity_gradient": 0, "srp": 0, "drag": 0}
         self.time_s = {"propagation": 0.0, "loads": 0.0, "exchange": 0.0}
         self._masses_at = (None, None)
+        #: located shadow crossings (t s, face, kind) up to the last interval's end
+        self.shadow_events = []
+        self._pending_events = []
+        self._knots = []
         #: whether the coupling puts relative loads on the nodes (gravity gradient, SRP, drag)
         self.has_loads = bool(self.gradient or self.srp is not None or self.drag is not None)
         self.begin_segment(0.0, state0)
@@ -136,35 +137,65 @@ class OrbitCoupling:
         """Take the COM state and environment at ``t``; fix the COM's force for the interval."""
         start = _time.perf_counter()
         self._advance(t)
+        self._pending_events, self._knots, self._loads_at = [], [], (None, None)
         R, V = self.orbit.state()
         self.m = self._masses(t)
         self.M = float(self.m.sum())
         self.r_sun = None if self.sun is None else self.sun.position(t)
         self.rho = None if self.atmosphere is None else float(self.atmosphere.density_at(t, R))
         x, v = state.x.copy(), state.v[:, :3].copy()
-        a_ng = np.zeros(3)
-        if self.srp is not None or self.drag is not None:
-            forces = self.surface_forces(R, V, x, v, self.rho)
-            a_ng = sum(forces[k].sum(axis=0) for k in ("srp", "drag") if k in forces) / self.M
-        if self.extended_body:
-            gm, m, j2, radius = self.body.gm, self.m, self.body.j2 * self.j2, self.body.radius
-
-            def com_acceleration(t_s, r, _v):
-                x_t = x + v * (t_s - t)       # node offsets carried along (the beam turns)
-                return relative_gravity_loads(gm, r, x_t, m, j2, radius)[1] + a_ng
-
-            self.orbit.set_extra_acceleration(com_acceleration, velocity_dependent=False)
-            dg = com_acceleration(t, R, V) - a_ng
+        a_ng = self._surface_acceleration(R, V, x, v)
+        dg = self._extended_body_correction(R, x)
+        self._segment = (t, R, V, self.gravity(R) + dg + a_ng, point_mass_jerk(self.body.gm, R, V))
+        if self.scheme == "constant":
+            self.orbit.set_extra_acceleration(*constant_extra_acceleration(
+                self.body, self.j2, self.m, x, v, t, a_ng, self.extended_body))
         else:
-            self.orbit.set_extra_acceleration(a_ng if np.any(a_ng) else None)
-            dg = np.zeros(3)
-        self._segment = (t, R, V, self.gravity(R) + dg + a_ng)
+            self._interpolate_linearly(t, x, v, a_ng + dg)
         self._clearance = (t, self._min_clearance(R, x))
         self.time_s["exchange"] += _time.perf_counter() - start
 
+    def _interpolate_linearly(self, t, x, v, a0):
+        """The ``"linear"`` and ``"events"`` schemes (:mod:`missions.run.com_schemes`):
+        the extra COM acceleration at the knots on the predicted motion, from ``a0`` at ``t``."""
+        t_end = interval_end(t, self.coupling_step, self.duration)
+        if self.scheme == "events" and self.srp is not None and self.shadow != "none":
+            self._pending_events = predicted_shadow_events(
+                lambda s: self.com_at(s)[0], x, v, self.face_nodes, t, t_end, self.r_sun,
+                self.body.radius, self.shadow)
+        times = knot_times(t, t_end, self._pending_events)
+        values = [a0]
+        for s in times[1:]:
+            R, V = self.com_at(s)
+            x_s = x + v * (s - t)
+            values.append(self._surface_acceleration(R, V, x_s, v)
+                          + self._extended_body_correction(R, x_s))
+        self._knots = times[1:-1]
+        self.orbit.set_extra_acceleration(PiecewiseLinearAcceleration(times, values)
+                                          if np.any(values) else None)
+
+    def _surface_acceleration(self, R, V, x, v):
+        """(SRP + drag)/M (m/s²) on the shape ``x`` (node velocities ``v``) at the COM (R, V)."""
+        if self.srp is None and self.drag is None:
+            return np.zeros(3)
+        forces = self.surface_forces(R, V, x, v, self.rho)
+        return sum(forces[k].sum(axis=0) for k in ("srp", "drag") if k in forces) / self.M
+
+    def _extended_body_correction(self, R, x):
+        """ḡ − g(R) (m/s²) over the node offsets ``x``, zero without ``extended_body``."""
+        if not self.extended_body:
+            return np.zeros(3)
+        return relative_gravity_loads(self.body.gm, R, x, self.m, self.body.j2 * self.j2,
+                                      self.body.radius)[1]
+
     def end_segment(self, t, state):
-        """Advance the COM to ``t``; a node below the surface raises :class:`SurfaceCollision`."""
+        """Advance the COM to ``t``; a node below the surface raises :class:`SurfaceCollision`.
+
+        The shadow crossings located for the interval up to ``t`` are kept.
+        """
         self._advance(t)
+        self.shadow_events += [e for e in self._pending_events if e[0] <= t]
+        self._pending_events = []
         R, _ = self.orbit.state()
         (i, depth), (t0, (_, clear0)) = self._min_clearance(R, state.x), self._clearance
         if depth < 0.0:
@@ -220,10 +251,11 @@ class OrbitCoupling:
         return g
 
     def com_at(self, t):
-        """COM state the loads see at ``t`` within the current interval (Taylor, 2nd order)."""
-        t0, R0, V0, A0 = self._segment
+        """COM state the loads see at ``t`` within the current interval (Taylor, 3rd order)."""
+        t0, R0, V0, A0, J0 = self._segment
         tau = t - t0
-        return R0 + V0 * tau + 0.5 * A0 * tau * tau, V0 + A0 * tau
+        return (R0 + tau * (V0 + tau * (A0 / 2.0 + tau * J0 / 6.0)),
+                V0 + tau * (A0 + tau * J0 / 2.0))
 
     def surface_forces(self, R, V, x, v, rho, r_sun=None):
         """Per-face SRP and drag forces (N, orbit-frame axes) on the shape ``x`` at COM ``R``.
@@ -252,7 +284,14 @@ class OrbitCoupling:
         return out
 
     def load(self, t, x, v):
-        """Relative loads (n, 6) on the nodes, structure frame (see the module docstring)."""
+        """Relative loads (n, 6) on the nodes, structure frame (see the module docstring).
+
+        With ``load_updates = "step"`` the loads of the first call at a time ``t``
+        (the step's predictor) are reused by the further calls at that ``t`` (its
+        Newton iterations); with ``"iteration"`` every call evaluates them.
+        """
+        if self.load_updates == "step" and self._loads_at[0] == t:
+            return self._loads_at[1]
         start = _time.perf_counter()
         R, V = self.com_at(t)
         f = np.zeros((len(x), 6))
@@ -266,6 +305,7 @@ class OrbitCoupling:
             f[:, :3] += self._to_nodes @ face_force - np.outer(self.m / self.M,
                                                                face_force.sum(axis=0))
         self.time_s["loads"] += _time.perf_counter() - start
+        self._loads_at = (t, f)
         return f
 
     # -- helpers ----------------------------------------------------------------------
@@ -276,8 +316,12 @@ class OrbitCoupling:
         return self._masses_at[1]
 
     def _advance(self, t):
+        """Advance the COM to ``t`` through the interval's knots (the orbit step split there)."""
         if t > self.orbit.t:
             start = _time.perf_counter()
+            for knot in self._knots:
+                if self.orbit.t < knot < t:
+                    self.orbit.advance(knot)
             self.orbit.advance(t)
             self.time_s["propagation"] += _time.perf_counter() - start
 
@@ -303,10 +347,12 @@ class OrbitSimulation(StructureSimulation):
     """A scene's structure coupled to its COM orbit (SPEC §9): the simulation of ``[orbit]`` scenes.
 
     The initial structure state is the lattice turned by the initial attitude
-    (:func:`initial_attitude`), with the rigid velocity ``ω × x``.
+    (:func:`initial_attitude`), with the rigid velocity ``ω × x``.  ``scheme``
+    is the coupling scheme (:data:`COUPLING_SCHEMES`), ``load_updates`` when the
+    relative loads are re-evaluated (:data:`LOAD_UPDATES`).
     """
 
-    def __init__(self, scene):
+    def __init__(self, scene, scheme=DEFAULT_COUPLING_SCHEME, load_updates=DEFAULT_LOAD_UPDATES):
         structure = build_structure(scene)
         body = primary_body(scene.orbit)
         r0, v0 = initial_com_state(scene.orbit, body)
@@ -321,7 +367,7 @@ class OrbitSimulation(StructureSimulation):
             state.rot = np.tile(Q0, (len(state.x), 1, 1))
         state.v[:, :3] = np.cross(omega, state.x)
         state.v[:, 3:] = omega
-        self.coupling = OrbitCoupling(scene, structure, r0, v0, state)
+        self.coupling = OrbitCoupling(scene, structure, r0, v0, state, scheme, load_updates)
         if self.coupling.has_loads:
             model.loads.append(self.coupling.load)      # the relative loads act on the nodes
         super().__init__(scene, structure, environment=self.coupling, initial_state=state)
@@ -329,7 +375,17 @@ class OrbitSimulation(StructureSimulation):
     def solver_settings(self) -> dict:
         return {**super().solver_settings(), "coupling_step_s": self.coupling.coupling_step,
                 "orbit_integrator": self.coupling.orbit.integrator,
-                "coupling": "staggered, constant non-gravitational COM force per interval"}
+                "coupling": f"staggered, {self.coupling.scheme} COM force per interval",
+                "load_updates": self.coupling.load_updates}
+
+    def run(self, recorder, on_progress=lambda t: None):
+        """The structure's run (:meth:`StructureSimulation.run`); then the located shadow
+        crossings, also when the run stops early (a collision)."""
+        try:
+            super().run(recorder, on_progress)
+        finally:
+            for name, array in shadow_event_variables(self.coupling.shadow_events).items():
+                recorder.add_static(name, array)
 
     def statistics(self) -> dict:
         c = self.coupling

@@ -1,0 +1,91 @@
+"""How the centre of mass's non-gravitational acceleration is represented over a
+coupling interval (docs/orbit_coupling.md, "Coupling schemes").
+
+Over an interval ``[t_k, t_k+1]`` REBOUND integrates the COM under the primary's
+gravity plus an extra acceleration a(s) = F(s)/M + ḡ(s) − g(R(s)) (SRP and drag
+on the faces, and the extended-body correction).  The schemes:
+
+- ``"constant"``: a(s) = F(t_k)/M held, ḡ − g(R) re-evaluated on the node
+  offsets at every REBOUND force evaluation (a Python call per evaluation over
+  all nodes).  A shadow boundary inside the interval makes the COM error first
+  order in the coupling step.
+- ``"linear"``: a(s) linear in time between its values at t_k and at the
+  predicted t_k+1 (COM from the Taylor expansion of the interval, node offsets
+  ``x + v τ``), one trapezoid per interval: second order where a(s) is smooth.
+- ``"events"``: ``"linear"`` with extra knots 2·:data:`EVENT_TIME_TOLERANCE`
+  either side of every face centre's shadow crossing in the interval, located by
+  root finding (:func:`orbit.shadow.shadow_crossings`); the kink of the conical
+  model's ν (and the cylindrical model's jump) then falls on a knot, and the
+  orbit is advanced knot by knot.  The crossings are recorded in the dataset.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from orbit.gravity import relative_gravity_loads
+from orbit.shadow import shadow_crossings
+from structure.faces import face_centres
+
+COUPLING_SCHEMES = ("constant", "linear", "events")
+DEFAULT_COUPLING_SCHEME = "events"
+#: When the relative loads on the nodes are evaluated (docs/orbit_coupling.md): at every
+#: Newton iteration, or once per structural step (at its predictor, reused by its iterations).
+LOAD_UPDATES = ("iteration", "step")
+DEFAULT_LOAD_UPDATES = "iteration"
+#: Shadow crossings are located to this time (s); the force's knots sit 2× it either side.
+EVENT_TIME_TOLERANCE = 1e-4
+#: Sub-intervals of a coupling interval scanned for sign changes of the shadow margins
+#: (a face crossing a boundary and back within a quarter interval is not seen).
+EVENT_SCAN_SAMPLES = 4
+
+
+def interval_end(t, coupling_step, duration):
+    """The coupling time after ``t`` (s): the next k·coupling_step, at most ``duration``."""
+    return min((np.floor(t / coupling_step + 1e-9) + 1.0) * coupling_step, duration)
+
+
+def predicted_shadow_events(com_position_at, x, v, face_nodes, t, t_end, r_sun, body_radius,
+                            model):
+    """Shadow crossings (t s, face, kind) of the face centres in (t, t_end].
+
+    The motion is the predicted one: COM ``com_position_at(s)`` (m, orbit frame),
+    node offsets ``x + v (s − t)`` (m); the Sun fixed at ``r_sun`` over the interval.
+    """
+    def centres(s):
+        return com_position_at(s) + face_centres(x + v * (s - t), face_nodes)
+
+    return shadow_crossings(centres, t, t_end, lambda s: r_sun, body_radius, model=model,
+                            samples=EVENT_SCAN_SAMPLES, time_tolerance=EVENT_TIME_TOLERANCE)
+
+
+def shadow_event_variables(events):
+    """Dataset variables ``shadow_event_time/face/kind`` of events (t s, face, kind); {} if none."""
+    if not events:
+        return {}
+    t, face, kind = zip(*events)
+    return {"shadow_event_time": np.array(t), "shadow_event_face": np.array(face),
+            "shadow_event_kind": np.array(kind)}
+
+
+def knot_times(t, t_end, events):
+    """Knots (s) of the piecewise-linear acceleration over ``[t, t_end]``: the ends and
+    2·:data:`EVENT_TIME_TOLERANCE` either side of each event time (within the interval)."""
+    delta = 2.0 * EVENT_TIME_TOLERANCE
+    inner = {min(max(s + d, t), t_end) for s, _, _ in events for d in (-delta, delta)}
+    return [t, *sorted(k for k in inner | {t_end} if k > t)]
+
+
+def constant_extra_acceleration(body, j2, m, x, v, t, a_ng, extended_body):
+    """Arguments of :meth:`orbit.propagator.ComPropagator.set_extra_acceleration` for the
+    ``"constant"`` scheme: ``a_ng`` (m/s²) held and, with ``extended_body``, ḡ − g(r) at
+    REBOUND's own r over the node offsets ``x + v (s − t)`` (masses ``m``, kg)."""
+    if not extended_body:
+        return (a_ng if np.any(a_ng) else None,)
+    gm, j2, radius = body.gm, body.j2 * j2, body.radius
+
+    def com_acceleration(t_s, r, _v):
+        x_t = x + v * (t_s - t)       # node offsets carried along (the beam turns)
+        return relative_gravity_loads(gm, r, x_t, m, j2, radius)[1] + a_ng
+
+    return com_acceleration, False
