@@ -161,8 +161,9 @@ def shadow_crossings(position_of_t, t0, t1, r_sun_of_t, body_radius, model="coni
     if int(samples) < 1:
         raise InvalidInput(f"shadow_crossings: samples must be >= 1, got {samples!r}")
 
-    def margins(t):
-        return shadow_margins(position_of_t(t), r_sun_of_t(t), body_radius, sun_radius, model)
+    def margins(t, i=slice(None)):
+        return shadow_margins(position_of_t(t)[i], r_sun_of_t(t), body_radius, sun_radius,
+                              model)
 
     times = np.linspace(t0, t1, int(samples) + 1)
     values = [margins(t) for t in times]
@@ -171,7 +172,7 @@ def shadow_crossings(position_of_t, t0, t1, r_sun_of_t, body_radius, model="coni
         for k in range(len(times) - 1):
             before, after = values[k][boundary], values[k + 1][boundary]
             for i in np.flatnonzero((before > 0.0) != (after > 0.0)):
-                t = brentq(lambda s: margins(s)[boundary][i], times[k], times[k + 1],
+                t = brentq(lambda s: margins(s, [i])[boundary][0], times[k], times[k + 1],
                            xtol=time_tolerance)
                 events.append((float(t), int(i),
                                f"{boundary}_{'entry' if before[i] > 0.0 else 'exit'}"))

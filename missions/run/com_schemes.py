@@ -12,11 +12,11 @@ on the faces, and the extended-body correction).  The schemes:
 - ``"linear"``: a(s) linear in time between its values at t_k and at the
   predicted t_k+1 (COM from the Taylor expansion of the interval, node offsets
   ``x + v τ``), one trapezoid per interval: second order where a(s) is smooth.
-- ``"events"``: ``"linear"`` with extra knots 2·:data:`EVENT_TIME_TOLERANCE`
-  either side of every face centre's shadow crossing in the interval, located by
-  root finding (:func:`orbit.shadow.shadow_crossings`); the kink of the conical
-  model's ν (and the cylindrical model's jump) then falls on a knot, and the
-  orbit is advanced knot by knot.  The crossings are recorded in the dataset.
+- ``"events"``: ``"linear"`` with an extra knot at every face centre's shadow
+  crossing in the interval, located by root finding
+  (:func:`orbit.shadow.shadow_crossings`), so that the kink of the conical
+  model's ν falls on a knot (for the cylindrical model's jump, two knots
+  2·:data:`EVENT_TIME_TOLERANCE` either side); the orbit is advanced knot by knot.  The crossings are recorded in the dataset.
 """
 
 from __future__ import annotations
@@ -32,8 +32,8 @@ DEFAULT_COUPLING_SCHEME = "events"
 #: When the relative loads on the nodes are evaluated (docs/orbit_coupling.md): at every
 #: Newton iteration, or once per structural step (at its predictor, reused by its iterations).
 LOAD_UPDATES = ("iteration", "step")
-DEFAULT_LOAD_UPDATES = "iteration"
-#: Shadow crossings are located to this time (s); the force's knots sit 2× it either side.
+DEFAULT_LOAD_UPDATES = "step"
+#: Shadow crossings are located to this time (s).
 EVENT_TIME_TOLERANCE = 1e-4
 #: Sub-intervals of a coupling interval scanned for sign changes of the shadow margins
 #: (a face crossing a boundary and back within a quarter interval is not seen).
@@ -68,11 +68,12 @@ def shadow_event_variables(events):
             "shadow_event_kind": np.array(kind)}
 
 
-def knot_times(t, t_end, events):
-    """Knots (s) of the piecewise-linear acceleration over ``[t, t_end]``: the ends and
-    2·:data:`EVENT_TIME_TOLERANCE` either side of each event time (within the interval)."""
-    delta = 2.0 * EVENT_TIME_TOLERANCE
-    inner = {min(max(s + d, t), t_end) for s, _, _ in events for d in (-delta, delta)}
+def knot_times(t, t_end, events, jumps):
+    """Knots (s) of the piecewise-linear acceleration over ``[t, t_end]``: the ends and each
+    event time or, where the force jumps there (``jumps``: the cylindrical model),
+    2·:data:`EVENT_TIME_TOLERANCE` either side of it (within the interval)."""
+    offsets = (-2.0 * EVENT_TIME_TOLERANCE, 2.0 * EVENT_TIME_TOLERANCE) if jumps else (0.0,)
+    inner = {min(max(s + d, t), t_end) for s, _, _ in events for d in offsets}
     return [t, *sorted(k for k in inner | {t_end} if k > t)]
 
 

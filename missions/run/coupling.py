@@ -163,7 +163,7 @@ class OrbitCoupling:
             self._pending_events = predicted_shadow_events(
                 lambda s: self.com_at(s)[0], x, v, self.face_nodes, t, t_end, self.r_sun,
                 self.body.radius, self.shadow)
-        times = knot_times(t, t_end, self._pending_events)
+        times = knot_times(t, t_end, self._pending_events, self.shadow == "cylindrical")
         values = [a0]
         for s in times[1:]:
             R, V = self.com_at(s)
