@@ -108,6 +108,7 @@ def _cmd_accuracy(args):
     from pathlib import Path
 
     from missions.studies import accuracy
+    from missions.scenario.loading import load_scene
     from missions.scenario.quantities import parse_quantity
 
     duration = None if args.duration is None else parse_quantity(args.duration, "time",
@@ -118,6 +119,11 @@ def _cmd_accuracy(args):
         print(f"  {row.rung.label}: {row.trajectory.wall_time:.1f} s wall; {state}",
               file=sys.stderr, flush=True)
 
+    if load_scene(args.scene, args.overrides).orbit is not None:
+        from missions.studies import orbit_accuracy
+
+        return orbit_accuracy.main(args.scene, args.overrides, duration, args.budget,
+                                   args.output, args.com_error)
     study = accuracy.run_study(args.scene, args.overrides, duration=duration, quick=args.quick,
                                budget=args.budget, on_rung=show)
     output = args.output or f"{study.scene_name}_accuracy.csv"
@@ -228,6 +234,8 @@ def _parser():
                      help="at most the first 1 s and a 5 s budget per run (about a minute)")
     sub.add_argument("--budget", type=float, metavar="SECONDS",
                      help="wall-time limit of each run (default 300, --quick 5)")
+    sub.add_argument("--com-error", metavar="LENGTH",
+                     help='orbit scenes: print the cheapest setting within this COM error, e.g. "1 mm"')
     sub.set_defaults(handler=_cmd_accuracy)
 
     sub = commands.add_parser("report", help="orbit-attitude comparison report of datasets")

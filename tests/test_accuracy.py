@@ -89,3 +89,48 @@ def test_final_shape_ignores_rigid_motion():
     ref = Trajectory(t, np.stack([x, x]), 0.0, {}, {})
     e = errors(run, ref)
     assert e["final_shape_m"] < 1e-12 and e["position_max_m"] > 1.0
+
+
+# --------------------------------------------------------------------------- orbit-coupled scenes
+
+SMALL_DISH = ("structure.cells=[2, 2, 1]", 'orbit.position=["-164 m", "0 m", "172.5 m"]',
+              'scene.duration="120 s"', 'scene.output_interval="10 s"', 'solver.max_step="0.25 s"')
+
+
+def test_orbit_study_errors_fall_with_the_coupling_step_and_the_cheapest_line(tmp_path):
+    """The small Apophis dish through its shadow entry: with the default (events) scheme
+    the COM error falls ≥ 1.8× from a 4 s to a 2 s coupling step (measured 2.1; the
+    benchmark benchmarks/bench_shadow_events.py gives the ladder down to 0.5 s),
+    the constant-force rung is worse than its events twin; a budget-stopped rung reports
+    where it got to and a projected wall time; the dataset has one row per setting."""
+    import xarray as xr
+
+    from missions.studies.accuracy import Rung
+    from missions.studies.orbit_accuracy import (OrbitRung, cheapest, run_orbit_study,
+                                                 write_study)
+    from missions.scenario.loading import load_scene
+
+    def step(h):
+        return (f'solver.coupling_step="{h} s"',)
+
+    ladder = [OrbitRung(Rung(f"coupling {h} s", step(h))) for h in (4.0, 2.0)]
+    ladder += [OrbitRung(Rung("coupling 2 s constant", step(2.0)), "constant"),
+               OrbitRung(Rung("tiny budget", step(0.05), budget=0.5))]
+    rows = run_orbit_study("apophis_flyby", SMALL_DISH, ladder=ladder,
+                           reference=OrbitRung(Rung("reference", step(0.25))))
+    ref, h4, h2, const, stopped = rows
+    assert ref["com_position_error"] == 0.0 and ref["note"] == "reference"
+    assert 1.8 < h4["com_position_error"] / h2["com_position_error"] < 6.0
+    assert const["com_position_error"] > 10 * h2["com_position_error"]
+    assert h2["shadow_event_time_error"] < 0.01 and h2["srp_impulse_error"] >= 0.0
+    assert 0.0 <= h2["attitude_error"] < 1.0
+    assert "stopped by the 0.5 s budget" in stopped["note"]
+    assert stopped["simulated_s"] < 120.0 and stopped["projected_wall_time_s"] > 0.5
+    line = cheapest(rows, "com_position_error", 1.1 * h2["com_position_error"], "dish")
+    # the only rung within 1.1x the 2 s rung's error is that rung
+    assert line.startswith(f"for {1.1 * h2['com_position_error']:g} m com position error on "
+                           f"dish: coupling 2.0 s (events) — ")
+    assert cheapest(rows, "com_position_error", 1e-9, "dish").startswith("no setting")
+    path = write_study(rows, load_scene("apophis_flyby", SMALL_DISH), tmp_path / "acc.nc")
+    ds = xr.open_dataset(path)
+    assert ds.sizes["setting"] == 5 and ds.com_position_error.attrs["units"] == "m"

@@ -186,6 +186,22 @@ VARIABLES.update({
                                             "linear-superposition prediction)", frame="structure"),
     "thesis_tip_displacement_y": Variable(("combination",), "1", "y-displacement at the "
                                           "bottom from thesis Table 3 (unit not stated there)"),
+    # accuracy study of orbit-coupled scenes (missions.studies.orbit_accuracy)
+    "setting": Variable(("setting",), "1", "solver setting (rung) of the accuracy study"),
+    "accuracy_coupling_scheme": Variable(("setting",), "1", "coupling scheme of the rung"),
+    "accuracy_note": Variable(("setting",), "1", "reference, or where the budget stopped it"),
+    "accuracy_wall_time": Variable(("setting",), "s", "wall time of the rung's run"),
+    "accuracy_simulated_time": Variable(("setting",), "s", "simulated time the run reached"),
+    "accuracy_projected_wall_time": Variable(("setting",), "s", "wall time to the scene's end, "
+                                             "projected from the measured rate"),
+    "com_position_error": Variable(("setting",), "m", "largest centre-of-mass position error "
+                                   "against the reference over the output times"),
+    "attitude_error": Variable(("setting",), "deg", "largest angle of the rotation between the "
+                               "best-fit attitudes of the run and the reference"),
+    "shadow_event_time_error": Variable(("setting",), "s", "largest time error of the shadow "
+                                        "events both runs located"),
+    "srp_impulse_error": Variable(("setting",), "N s", "error of the total SRP impulse over "
+                                  "the run"),
     # valve networks ([analysis] kind = "valve_network")
     "architecture": Variable(("architecture",), "1", "valve architecture of the colony"),
     **{name: Variable(("architecture",), units, long_name)

@@ -31,6 +31,7 @@ the duration.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import math
 import signal
@@ -38,6 +39,7 @@ import tempfile
 import time as _time
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -117,6 +119,26 @@ def _alarm(signum, frame):
     raise _OverBudget
 
 
+@contextlib.contextmanager
+def wall_time_budget(seconds: float | None):
+    """Stop the enclosed run after ``seconds`` of wall time (none: no limit).
+
+    Yields a clock whose ``expired`` is true when the budget stopped the run.
+    """
+    clock = SimpleNamespace(expired=False)
+    previous = signal.signal(signal.SIGALRM, _alarm) if seconds else None
+    try:
+        if seconds:
+            signal.setitimer(signal.ITIMER_REAL, seconds)
+        yield clock
+    except _OverBudget:
+        clock.expired = True
+    finally:
+        if seconds:
+            signal.setitimer(signal.ITIMER_REAL, 0.0)
+            signal.signal(signal.SIGALRM, previous)
+
+
 def run_trajectory(scene, budget: float | None = None, prepare=None) -> Trajectory:
     """Run ``scene``'s structure (:class:`StructureSimulation`), keeping node positions.
 
@@ -127,26 +149,16 @@ def run_trajectory(scene, budget: float | None = None, prepare=None) -> Trajecto
     """
     start = _time.perf_counter()
     out = _Positions()
-    completed = True
-    previous = signal.signal(signal.SIGALRM, _alarm) if budget else None
     sim = None
-    try:
-        if budget:
-            signal.setitimer(signal.ITIMER_REAL, budget)
+    with wall_time_budget(budget) as clock:
         sim = StructureSimulation(scene)
         if prepare is not None:
             prepare(sim)
         sim.run(out)
-    except _OverBudget:
-        completed = False
-    finally:
-        if budget:
-            signal.setitimer(signal.ITIMER_REAL, 0.0)
-            signal.signal(signal.SIGALRM, previous)
     wall = _time.perf_counter() - start
     stats = sim.statistics() if sim is not None else {}
     solver = dict(scene.solver, formulation=scene.structure["formulation"])
-    return Trajectory(np.array(out.t), np.array(out.x), wall, stats, solver, completed)
+    return Trajectory(np.array(out.t), np.array(out.x), wall, stats, solver, not clock.expired)
 
 
 def rigid_fit(source: np.ndarray, target: np.ndarray) -> np.ndarray:

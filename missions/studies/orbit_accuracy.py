@@ -1,0 +1,255 @@
+"""Accuracy against cost of orbit-coupled scenes: ``missions accuracy`` on a scene with
+``[orbit]`` (docs/accuracy.md, "Orbit-coupled scenes").
+
+Each rung (:class:`missions.studies.accuracy.Rung`, plus a coupling scheme of
+:data:`missions.run.com_schemes.COUPLING_SCHEMES`) runs the scene's
+:class:`missions.run.coupling.OrbitSimulation`; against the reference run, over the
+common output times t_k:
+
+``com_position_error`` = ``max_k |R_k − R*_k|`` (m)
+    the centre of mass, orbit frame.
+``attitude_error`` = ``max_k 2 acos|q_k · q*_k|`` (deg)
+    the angle of the rotation between the best-fit attitudes (Horn 1987 quaternions
+    of ``attitude_quaternion``).
+``shadow_event_time_error`` = ``max_e |t_e − t*_e|`` (s)
+    over the shadow events (face, kind) both runs located; NaN if none.
+``srp_impulse_error`` = ``|∫F dt − ∫F* dt|`` (N s)
+    of the recorded total SRP force, trapezoidal over the output times; NaN without SRP.
+
+A rung stopped by its wall-time budget reports the simulated time it reached and
+the wall time projected from its measured rate, ``wall · duration / reached``.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass
+
+import numpy as np
+
+from missions.run.com_schemes import DEFAULT_COUPLING_SCHEME
+from missions.run.orbit_scene import default_coupling_step
+from missions.scenario.loading import load_scene
+from missions.studies.accuracy import BUDGET, Rung
+
+#: Metrics of the orbit study (dataset variable name -> unit).
+METRICS = {"com_position_error": "m", "attitude_error": "deg",
+           "shadow_event_time_error": "s", "srp_impulse_error": "N s"}
+
+
+@dataclass(frozen=True)
+class OrbitRung:
+    """A rung of the orbit ladder: ``--set`` overrides and a coupling scheme."""
+
+    rung: Rung
+    scheme: str = DEFAULT_COUPLING_SCHEME
+
+    @property
+    def label(self):
+        return self.rung.label
+
+
+@dataclass
+class OrbitTrajectory:
+    """The sampled COM, attitude and SRP force of one run, its events and its cost."""
+
+    t: np.ndarray
+    com: np.ndarray
+    quaternion: np.ndarray
+    srp: np.ndarray | None
+    events: dict
+    wall_time: float
+    completed: bool
+
+    @property
+    def reached(self):
+        return float(self.t[-1]) if len(self.t) else 0.0
+
+
+class _Samples:
+    """Recorder keeping what the orbit metrics need."""
+
+    def __init__(self):
+        self.t, self.com, self.q, self.srp = [], [], [], []
+
+    def record(self, t, com_position=None, attitude_quaternion=None, srp_force=None, **_):
+        self.t.append(float(t))
+        self.com.append(np.array(com_position, float))
+        self.q.append(np.array(attitude_quaternion, float))
+        if srp_force is not None:
+            self.srp.append(np.array(srp_force, float))
+
+    def add_static(self, name, array):
+        """Static variables (the shadow events) are read from the coupling instead."""
+
+
+class _OverBudget(Exception):
+    pass
+
+
+def run_orbit_trajectory(scene, scheme=DEFAULT_COUPLING_SCHEME, budget=None) -> OrbitTrajectory:
+    """Run ``scene`` coupled to its orbit under ``scheme``, within ``budget`` s of wall time.
+
+    The budget is checked after each coupling interval (not by a signal, which could
+    fall inside REBOUND's force callback).
+    """
+    from missions.run.coupling import OrbitSimulation
+
+    start = _time.perf_counter()
+    deadline = start + budget if budget else math.inf
+
+    def check(_t):
+        if _time.perf_counter() > deadline:
+            raise _OverBudget
+
+    out, completed = _Samples(), True
+    sim = OrbitSimulation(scene, scheme)
+    try:
+        sim.run(out, check)
+    except _OverBudget:
+        completed = False
+    events = {(f, k): t for t, f, k in sim.coupling.shadow_events}
+    return OrbitTrajectory(np.array(out.t), np.array(out.com), np.array(out.q),
+                           np.array(out.srp) if out.srp else None, events,
+                           _time.perf_counter() - start, completed)
+
+
+def orbit_errors(run: OrbitTrajectory, reference: OrbitTrajectory) -> dict:
+    """The metrics of :data:`METRICS` of ``run`` against ``reference`` (module docstring)."""
+    k = len(run.t)
+    if k == 0 or not np.allclose(run.t, reference.t[:k], rtol=0.0, atol=1e-9):
+        raise ValueError("output times differ between the run and the reference")
+    dot = np.abs(np.einsum("ki,ki->k", run.quaternion, reference.quaternion[:k]))
+    common = run.events.keys() & reference.events.keys()
+    out = {"com_position_error": float(np.linalg.norm(run.com - reference.com[:k], axis=1).max()),
+           "attitude_error": float(np.degrees(2.0 * np.arccos(np.minimum(dot, 1.0))).max()),
+           "shadow_event_time_error": max((abs(run.events[e] - reference.events[e])
+                                           for e in common), default=math.nan),
+           "srp_impulse_error": math.nan}
+    if run.srp is not None and k > 1:
+        impulse = [np.trapezoid(f[:k], run.t, axis=0) for f in (run.srp, reference.srp)]
+        out["srp_impulse_error"] = float(np.linalg.norm(impulse[0] - impulse[1]))
+    return out
+
+
+def default_orbit_ladder(scene) -> list[OrbitRung]:
+    """Coupling steps 2h, h, h/2, h/4 (h the scene's) under the default scheme; the
+    ``constant`` scheme at h; structural tolerances 10τ and τ/10 at h."""
+    h, tol = default_coupling_step(scene), scene.solver["tolerance"]
+
+    def step(c):
+        return f'solver.coupling_step="{c!r} s"'
+
+    rungs = [OrbitRung(Rung(f"coupling {c:g} s", (step(c),))) for c in (2 * h, h, h / 2, h / 4)]
+    rungs.append(OrbitRung(Rung(f"coupling {h:g} s, constant force", (step(h),)), "constant"))
+    rungs += [OrbitRung(Rung(f"coupling {h:g} s, tolerance {t:.0e} m",
+                             (step(h), f"solver.tolerance={t!r}"))) for t in (10 * tol, tol / 10)]
+    return rungs
+
+
+def default_orbit_reference(scene) -> OrbitRung:
+    """The default scheme at 1/10 of the scene's coupling step and 1/10 of its tolerance."""
+    h, tol = default_coupling_step(scene) / 10.0, scene.solver["tolerance"] / 10.0
+    return OrbitRung(Rung(f"reference coupling {h:g} s, tolerance {tol:.0e} m",
+                          (f'solver.coupling_step="{h!r} s"', f"solver.tolerance={tol!r}")))
+
+
+def run_orbit_study(name_or_path, overrides=(), duration=None, ladder=None, reference=None,
+                    budget=None, on_rung=lambda row: None) -> list[dict]:
+    """Run the reference and the ladder; one row dict per run (reference first) with the
+    label, scheme, wall and simulated time, projected wall time, note and metrics."""
+    overrides = tuple(overrides)
+    if duration is not None:
+        overrides += (f'scene.duration="{duration!r} s"',)
+    base = load_scene(name_or_path, overrides)
+    ladder = list(ladder) if ladder is not None else default_orbit_ladder(base)
+    reference = reference or default_orbit_reference(base)
+    ref = run_orbit_trajectory(load_scene(name_or_path, [*overrides, *reference.rung.overrides]),
+                               reference.scheme)
+    rows = []
+    for rung, limit in [(reference, None), *((r, r.rung.budget or budget or BUDGET)
+                                             for r in ladder)]:
+        traj = ref if rung is reference else run_orbit_trajectory(
+            load_scene(name_or_path, [*overrides, *rung.rung.overrides]), rung.scheme, limit)
+        row = {"label": rung.label, "scheme": rung.scheme, "wall_time_s": traj.wall_time,
+               "simulated_s": traj.reached, "projected_wall_time_s": traj.wall_time,
+               "note": "reference" if rung is reference else "",
+               **dict.fromkeys(METRICS, math.nan)}
+        if traj.completed:
+            row.update(orbit_errors(traj, ref))
+        else:
+            row["projected_wall_time_s"] = (traj.wall_time * base.duration / traj.reached
+                                            if traj.reached > 0 else math.inf)
+            row["note"] = (f"stopped by the {limit:g} s budget at t = {traj.reached:g} s; "
+                           f"projected {row['projected_wall_time_s']:.3g} s")
+        rows.append(row)
+        on_rung(row)
+    return rows
+
+
+def cheapest(rows, metric, limit, scene_name) -> str:
+    """One line: the cheapest completed rung whose ``metric`` is at most ``limit``."""
+    unit = METRICS[metric]
+    good = [r for r in rows[1:] if r[metric] <= limit]
+    if not good:
+        return f"no setting reaches {limit:g} {unit} {metric} on {scene_name}"
+    best = min(good, key=lambda r: r["wall_time_s"])
+    return (f"for {limit:g} {unit} {metric.replace('_', ' ')} on {scene_name}: {best['label']} "
+            f"({best['scheme']}) — {best['wall_time_s']:.1f} s")
+
+
+def rows_dataset_variables(rows) -> dict:
+    """The rows as dataset variables along the dimension ``setting``."""
+    def column(key, dtype=float):
+        return np.array([r[key] for r in rows], dtype)
+
+    return {"setting": column("label", str), "accuracy_coupling_scheme": column("scheme", str),
+            "accuracy_note": column("note", str), "accuracy_wall_time": column("wall_time_s"),
+            "accuracy_simulated_time": column("simulated_s"),
+            "accuracy_projected_wall_time": column("projected_wall_time_s"),
+            **{m: column(m) for m in METRICS}}
+
+
+def write_study(rows, scene, path) -> str:
+    """Write the rows as a netCDF dataset (dimension ``setting``); returns the path."""
+    from missions.output.dataset import Recorder
+
+    recorder = Recorder()
+    for name, array in rows_dataset_variables(rows).items():
+        recorder.add_static(name, array)
+    recorder.write(path, scene)
+    return str(path)
+
+
+def format_rows(rows, scene_name) -> str:
+    """The rows as a markdown table."""
+    lines = [f"{scene_name}: errors against {rows[0]['label']}", "",
+             "| run | scheme | wall (s) | COM (m) | attitude (deg) | shadow events (s) "
+             "| SRP impulse (N s) | note |", "| --- | --- | ---: | ---: | ---: | ---: | ---: | --- |"]
+    for r in rows:
+        vals = " | ".join("—" if math.isnan(r[m]) else f"{r[m]:.2e}" for m in METRICS)
+        lines.append(f"| {r['label']} | {r['scheme']} | {r['wall_time_s']:.2f} | {vals} "
+                     f"| {r['note']} |")
+    return "\n".join(lines)
+
+
+def main(scene_name, overrides, duration, budget, output, com_error) -> int:
+    """``missions accuracy`` on an orbit scene: run, write the dataset, print the table and,
+    with ``com_error`` (a length such as ``"1 mm"``), the cheapest setting within it."""
+    import sys
+
+    from missions.scenario.quantities import parse_quantity
+
+    def show(row):
+        print(f"  {row['label']}: {row['wall_time_s']:.1f} s wall {row['note']}",
+              file=sys.stderr, flush=True)
+
+    scene = load_scene(scene_name, overrides)
+    rows = run_orbit_study(scene_name, overrides, duration, budget=budget, on_rung=show)
+    print(format_rows(rows, scene.name))
+    print("wrote", write_study(rows, scene, output or f"{scene.name}_accuracy.nc"))
+    if com_error is not None:
+        limit = parse_quantity(com_error, "length", file="--com-error", field=())
+        print(cheapest(rows, "com_position_error", limit, scene.name))
+    return 0
