@@ -3,7 +3,8 @@
 ``missions list | show NAME | check FILE | doctor | run NAME|FILE [-o PATH]
 [--set KEY=VALUE]... [--quiet] | report RUN.nc... | sweep NAME --over KEY=V1|V2 |
 accuracy NAME|FILE [-o TABLE.csv] [--set KEY=VALUE]... [--duration TIME] [--quick]
-[--budget SECONDS]``.
+[--budget SECONDS] [--com-error LENGTH] | effects NAME|FILE [--set KEY=VALUE]...
+[--duration TIME]``.
 
 Exit codes: 0 success; 1 the run failed or ended early (the partial dataset is
 still written); 2 bad usage or a bad scenario (one line naming the file and the
@@ -134,6 +135,16 @@ def _cmd_accuracy(args):
     return EXIT_OK
 
 
+def _cmd_effects(args):
+    from missions.scenario.quantities import parse_quantity
+    from missions.studies import effects
+
+    duration = None if args.duration is None else parse_quantity(args.duration, "time",
+                                                                  file="--duration", field=())
+    print(effects.format_budget(*effects.effect_budget(args.scene, args.overrides, duration)))
+    return EXIT_OK
+
+
 def _ephemeris_report():
     """(ok, line) about DE421 from skyfield-data, loaded offline."""
     import os
@@ -237,6 +248,13 @@ def _parser():
     sub.add_argument("--com-error", metavar="LENGTH",
                      help='orbit scenes: print the cheapest setting within this COM error, e.g. "1 mm"')
     sub.set_defaults(handler=_cmd_accuracy)
+
+    sub = commands.add_parser("effects", help="effect budget of an orbit scene: what each "
+                              "effect changes and costs")
+    sub.add_argument("scene", metavar="NAME|FILE")
+    add_overrides(sub)
+    sub.add_argument("--duration", metavar="TIME", help='simulate only the first TIME')
+    sub.set_defaults(handler=_cmd_effects)
 
     sub = commands.add_parser("report", help="orbit-attitude comparison report of datasets")
     sub.add_argument("datasets", nargs="+", metavar="RUN.nc")

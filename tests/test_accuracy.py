@@ -134,3 +134,22 @@ def test_orbit_study_errors_fall_with_the_coupling_step_and_the_cheapest_line(tm
     path = write_study(rows, load_scene("apophis_flyby", SMALL_DISH), tmp_path / "acc.nc")
     ds = xr.open_dataset(path)
     assert ds.sizes["setting"] == 5 and ds.com_position_error.attrs["units"] == "m"
+
+
+def test_effect_budget_of_the_small_dish():
+    """SRP dominates near Apophis (3.8e-3 m/s² on the dish, 100× the asteroid's gravity,
+    apophis_flyby.toml): switching it off moves the COM by metres in 60 s; the extended-body
+    term of a 0.6 m dish 240 m from a 4e10 kg body (quadrupole ~ μL²/R⁴ ≈ 1e-11 m/s², so
+    ≲ 1e-7 m in 60 s) is flagged negligible; J2 and drag are Earth-only."""
+    from missions.studies.effects import effect_budget, format_budget
+
+    scene, baseline, rows = effect_budget("apophis_flyby", SMALL_DISH, duration=60.0)
+    by = {r["effect"]: r for r in rows}
+    assert by["srp"]["in_scene"] and by["srp"]["com_change_m"] > 1.0
+    assert by["srp"]["note"] == ""
+    assert by["extended_body"]["com_change_m"] < 1e-6
+    assert by["extended_body"]["note"].startswith("negligible")
+    assert by["j2"]["note"].startswith("not applicable") and by["drag"]["note"].startswith(
+        "not applicable")
+    assert by["shadow"]["description"] == "shadow conical against cylindrical"
+    assert "| solar radiation pressure | yes |" in format_budget(scene, baseline, rows)

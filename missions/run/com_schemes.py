@@ -16,7 +16,9 @@ on the faces, and the extended-body correction).  The schemes:
   crossing in the interval, located by root finding
   (:func:`orbit.shadow.shadow_crossings`), so that the kink of the conical
   model's ν falls on a knot (for the cylindrical model's jump, two knots
-  2·:data:`EVENT_TIME_TOLERANCE` either side); the orbit is advanced knot by knot.  The crossings are recorded in the dataset.
+  2·:data:`EVENT_TIME_TOLERANCE` either side), and at the scan times at which a
+  face is in the penumbra (:func:`predicted_penumbra_times`); the orbit is
+  advanced knot by knot.  The crossings are recorded in the dataset.
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from __future__ import annotations
 import numpy as np
 
 from orbit.gravity import relative_gravity_loads
-from orbit.shadow import shadow_crossings
+from orbit.shadow import shadow_crossings, shadow_margins
 from structure.faces import face_centres
 
 COUPLING_SCHEMES = ("constant", "linear", "events")
@@ -59,6 +61,20 @@ def predicted_shadow_events(com_position_at, x, v, face_nodes, t, t_end, r_sun, 
                             samples=EVENT_SCAN_SAMPLES, time_tolerance=EVENT_TIME_TOLERANCE)
 
 
+def predicted_penumbra_times(com_position_at, x, v, face_nodes, t, t_end, r_sun, body_radius):
+    """The scan times in (t, t_end) (:data:`EVENT_SCAN_SAMPLES` sub-intervals) at which a face
+    centre is in the conical model's penumbra on the predicted motion: knots that follow
+    ν's S-shaped course through it (its 8 s in LEO are shorter than a coupling step)."""
+    times = np.linspace(t, t_end, EVENT_SCAN_SAMPLES + 1)[1:-1]
+    out = []
+    for s in times:
+        m = shadow_margins(com_position_at(s) + face_centres(x + v * (s - t), face_nodes),
+                           r_sun, body_radius)
+        if np.any((m["penumbra"] < 0.0) & (m["umbra"] > 0.0)):
+            out.append(float(s))
+    return out
+
+
 def shadow_event_variables(events):
     """Dataset variables ``shadow_event_time/face/kind`` of events (t s, face, kind); {} if none."""
     if not events:
@@ -68,12 +84,12 @@ def shadow_event_variables(events):
             "shadow_event_kind": np.array(kind)}
 
 
-def knot_times(t, t_end, events, jumps):
-    """Knots (s) of the piecewise-linear acceleration over ``[t, t_end]``: the ends and each
-    event time or, where the force jumps there (``jumps``: the cylindrical model),
-    2·:data:`EVENT_TIME_TOLERANCE` either side of it (within the interval)."""
+def knot_times(t, t_end, events, jumps, extra=()):
+    """Knots (s) of the piecewise-linear acceleration over ``[t, t_end]``: the ends, the
+    ``extra`` times, and each event time or, where the force jumps there (``jumps``: the
+    cylindrical model), 2·:data:`EVENT_TIME_TOLERANCE` either side of it."""
     offsets = (-2.0 * EVENT_TIME_TOLERANCE, 2.0 * EVENT_TIME_TOLERANCE) if jumps else (0.0,)
-    inner = {min(max(s + d, t), t_end) for s, _, _ in events for d in offsets}
+    inner = {min(max(s + d, t), t_end) for s, _, _ in events for d in offsets} | set(extra)
     return [t, *sorted(k for k in inner | {t_end} if k > t)]
 
 

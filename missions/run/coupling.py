@@ -56,7 +56,8 @@ from missions.run.build import build_structure
 from missions.run.com_schemes import (COUPLING_SCHEMES, DEFAULT_COUPLING_SCHEME,
                                       DEFAULT_LOAD_UPDATES, LOAD_UPDATES,
                                       constant_extra_acceleration, interval_end, knot_times,
-                                      predicted_shadow_events, shadow_event_variables)
+                                      predicted_penumbra_times, predicted_shadow_events,
+                                      shadow_event_variables)
 from missions.run.orbit_scene import (atmosphere_model, default_coupling_step, initial_attitude,
                                       initial_com_state, primary_body, sun_model)
 from missions.run.simulation import StructureSimulation
@@ -159,11 +160,12 @@ class OrbitCoupling:
         """The ``"linear"`` and ``"events"`` schemes (:mod:`missions.run.com_schemes`):
         the extra COM acceleration at the knots on the predicted motion, from ``a0`` at ``t``."""
         t_end = interval_end(t, self.coupling_step, self.duration)
+        args, penumbra = (lambda s: self.com_at(s)[0], x, v, self.face_nodes, t, t_end,
+                          self.r_sun, self.body.radius), []
         if self.scheme == "events" and self.srp is not None and self.shadow != "none":
-            self._pending_events = predicted_shadow_events(
-                lambda s: self.com_at(s)[0], x, v, self.face_nodes, t, t_end, self.r_sun,
-                self.body.radius, self.shadow)
-        times = knot_times(t, t_end, self._pending_events, self.shadow == "cylindrical")
+            self._pending_events = predicted_shadow_events(*args, self.shadow)
+            penumbra = predicted_penumbra_times(*args) if self.shadow == "conical" else []
+        times = knot_times(t, t_end, self._pending_events, self.shadow == "cylindrical", penumbra)
         values = [a0]
         for s in times[1:]:
             R, V = self.com_at(s)
@@ -333,8 +335,7 @@ class OrbitCoupling:
 
 
 def _rsw(r, v):
-    """RSW rows of the state (r, v) (:func:`orbit.frames.rsw_basis`); NaN where undefined
-    (r ∥ v: a radial fall), so the RSW variables of such samples are NaN."""
+    """RSW rows of (r, v) (:func:`orbit.frames.rsw_basis`); NaN where r ∥ v (a radial fall)."""
     try:
         return rsw_basis(r, v)
     except InvalidInput:
