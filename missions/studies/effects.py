@@ -27,7 +27,8 @@ SHADOW_LEVELS = ("none", "cylindrical", "conical")
 
 
 def variants(effects) -> dict:
-    """effect name -> (description, ``--set`` overrides, whether the scene has it)."""
+    """effect name -> (description, ``--set`` overrides, whether the scene has it); the
+    overrides are ``None`` where the variant means nothing (a shadow without SRP)."""
     gradient, extended = effects["gravity_gradient"], effects["extended_body"]
     j2, srp, drag = effects["gravity"] == "j2", effects["srp"] is not None, effects["drag"] is not None
     level = SHADOW_LEVELS.index(effects["shadow"])
@@ -40,7 +41,8 @@ def variants(effects) -> dict:
         "j2": ("J2 of the primary", (f'effects.gravity="{"point" if j2 else "j2"}"',), j2),
         "srp": ("solar radiation pressure", (f"effects.srp={str(not srp).lower()}",), srp),
         "shadow": (f"shadow {effects['shadow']} against {other}",
-                   (f'effects.shadow="{other}"',), level > SHADOW_LEVELS.index(other)),
+                   (f'effects.shadow="{other}"',) if srp else None,
+                   level > SHADOW_LEVELS.index(other)),
         "drag": ("drag, exponential atmosphere", (f"effects.drag={str(not drag).lower()}",), drag),
     }
 
@@ -62,6 +64,8 @@ def effect_budget(name_or_path, overrides=(), duration=None, on_row=lambda row: 
                "com_change_m": math.nan, "attitude_change_deg": math.nan,
                "cost_s": math.nan, "note": ""}
         try:
+            if switch is None:
+                raise ScenarioError(scene.path, ("effects", "srp"), "the shadow acts through SRP")
             variant = run_orbit_trajectory(load_scene(name_or_path, [*overrides, *switch]))
         except ScenarioError as error:
             row["note"] = f"not applicable: {error}"

@@ -14,7 +14,8 @@ common output times t_k:
 ``shadow_event_time_error`` = ``max_e |t_e − t*_e|`` (s)
     over the shadow events (face, kind) both runs located; NaN if none.
 ``srp_impulse_error`` = ``|∫F dt − ∫F* dt|`` (N s)
-    of the recorded total SRP force, trapezoidal over the output times; NaN without SRP.
+    of the recorded total SRP force, trapezoidal over the output times (zero for a run
+    without SRP); NaN when neither has SRP.
 
 A rung stopped by its wall-time budget reports the simulated time it reached and
 the wall time projected from its measured rate, ``wall · duration / reached``.
@@ -127,8 +128,9 @@ def orbit_errors(run: OrbitTrajectory, reference: OrbitTrajectory) -> dict:
            "shadow_event_time_error": max((abs(run.events[e] - reference.events[e])
                                            for e in common), default=math.nan),
            "srp_impulse_error": math.nan}
-    if run.srp is not None and k > 1:
-        impulse = [np.trapezoid(f[:k], run.t, axis=0) for f in (run.srp, reference.srp)]
+    if (run.srp is not None or reference.srp is not None) and k > 1:
+        impulse = [np.zeros(3) if f is None else np.trapezoid(f[:k], run.t, axis=0)
+                   for f in (run.srp, reference.srp)]       # no SRP: no impulse
         out["srp_impulse_error"] = float(np.linalg.norm(impulse[0] - impulse[1]))
     return out
 
