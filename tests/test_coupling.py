@@ -202,3 +202,13 @@ def test_shadow_entry_times_agree_with_a_ten_times_smaller_coupling_step():
     worst = max(abs(coarse[e] - fine[e]) for e in coarse)
     print("largest shadow-event time difference, 2 s vs 0.2 s coupling step:", worst, "s")
     assert worst < 0.1
+
+
+def test_an_event_found_again_after_an_interval_end_is_kept_once():
+    # a face's crossings at each boundary alternate entry/exit: a second umbra_exit of
+    # face 3 is the same crossing predicted before t_k and found again from the state at t_k
+    from missions.run.com_schemes import kept_events
+
+    kept = [(1.0, 3, "umbra_exit")]
+    pending = [(1.0001, 3, "umbra_exit"), (5.0, 3, "penumbra_exit"), (30.0, 2, "umbra_entry")]
+    assert kept_events(kept, pending, 10.0) == [(1.0, 3, "umbra_exit"), (5.0, 3, "penumbra_exit")]

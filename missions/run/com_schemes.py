@@ -75,6 +75,21 @@ def predicted_penumbra_times(com_position_at, x, v, face_nodes, t, t_end, r_sun,
     return out
 
 
+def kept_events(kept, pending, t):
+    """``kept`` + the ``pending`` events up to ``t`` (s), without repeats: an event (face,
+    boundary) of the same kind as that face's last one at that boundary was found twice —
+    predicted just before an interval's end, and again from the actual state after it."""
+    last = {(f, k.split("_")[0]): k for _, f, k in kept}
+    out = list(kept)
+    for event in pending:
+        _, face, kind = event
+        key = (face, kind.split("_")[0])
+        if event[0] <= t and last.get(key) != kind:
+            out.append(event)
+            last[key] = kind
+    return out
+
+
 def shadow_event_variables(events):
     """Dataset variables ``shadow_event_time/face/kind`` of events (t s, face, kind); {} if none."""
     if not events:

@@ -56,8 +56,8 @@ from missions.run.build import build_structure
 from missions.run.com_schemes import (COUPLING_SCHEMES, DEFAULT_COUPLING_SCHEME,
                                       DEFAULT_LOAD_UPDATES, LOAD_UPDATES,
                                       constant_extra_acceleration, interval_end, knot_times,
-                                      predicted_penumbra_times, predicted_shadow_events,
-                                      shadow_event_variables)
+                                      kept_events, predicted_penumbra_times,
+                                      predicted_shadow_events, shadow_event_variables)
 from missions.run.orbit_scene import (atmosphere_model, default_coupling_step, initial_attitude,
                                       initial_com_state, primary_body, sun_model)
 from missions.run.simulation import StructureSimulation
@@ -196,7 +196,7 @@ class OrbitCoupling:
         The shadow crossings located for the interval up to ``t`` are kept.
         """
         self._advance(t)
-        self.shadow_events += [e for e in self._pending_events if e[0] <= t]
+        self.shadow_events = kept_events(self.shadow_events, self._pending_events, t)
         self._pending_events = []
         R, _ = self.orbit.state()
         (i, depth), (t0, (_, clear0)) = self._min_clearance(R, state.x), self._clearance
