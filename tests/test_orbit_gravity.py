@@ -130,3 +130,15 @@ def test_relative_loads_with_j2_against_extended_precision():
     assert np.linalg.norm(dg_mean - exact_mean) < 1e-11 * np.linalg.norm(exact_mean)
     F_exact = m[:, None] * (exact - exact_mean)
     assert np.abs(F - F_exact).max() < 1e-11 * np.abs(F_exact).max()
+
+
+def test_point_mass_jerk_is_the_time_derivative_of_gravity_along_the_motion():
+    # d/dt g(r(t)) for r(t) = r + v t, by a central difference of point_mass_acceleration
+    # (step 1e-2 s: truncation ~ |d³g/dt³| h²/6 ≈ 1e-16 m/s³ in LEO), to 1e-7 relative
+    from orbit.gravity import point_mass_jerk
+
+    r, v = np.array([6771e3, 1200e3, -300e3]), np.array([-900.0, 7400.0, 1300.0])
+    h = 1e-2
+    fd = (point_mass_acceleration(EARTH.gm, r + v * h)
+          - point_mass_acceleration(EARTH.gm, r - v * h)) / (2 * h)
+    np.testing.assert_allclose(point_mass_jerk(EARTH.gm, r, v), fd, rtol=1e-7)

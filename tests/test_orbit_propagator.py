@@ -150,3 +150,21 @@ def test_rsw_frame_of_circular_orbit_and_along_track_deviation():
     np.testing.assert_allclose(B[0], [1.0, 0.0, 0.0])
     d = to_rsw(5.0 * v / np.linalg.norm(v), r, v)
     np.testing.assert_allclose(d, [0.0, 5.0, 0.0], atol=1e-12)
+
+
+def test_piecewise_linear_acceleration_displaces_by_its_double_integral():
+    # a test particle 1e12 m from a 1 kg body (gravity ~1e-34 m/s², nothing) under
+    # a(t) = k t for 0 ≤ t ≤ 10 s, then a jump to a constant c: x(10) = k·10³/6,
+    # x(20) = x(10) + v(10)·10 + c·10²/2 with v(10) = k·10²/2 (integrating twice), to 1e-9
+    from orbit.propagator import PiecewiseLinearAcceleration
+
+    k, c = 1e-3, -2e-3
+    p = ComPropagator(spherical_body("dust", 1.0, 1.0), [1e12, 0.0, 0.0], [0.0, 0.0, 0.0],
+                      dt=1.0)
+    p.set_extra_acceleration(PiecewiseLinearAcceleration(
+        [0.0, 10.0, 10.0, 20.0], [[0, 0, 0], [0, k * 10.0, 0], [0, c, 0], [0, c, 0]]))
+    p.advance(10.0)
+    assert p.state()[0][1] == pytest.approx(k * 1e3 / 6.0, rel=1e-9)
+    p.advance(20.0)
+    expected = k * 1e3 / 6.0 + k * 50.0 * 10.0 + c * 50.0
+    assert p.state()[0][1] == pytest.approx(expected, rel=1e-9)
