@@ -26,6 +26,7 @@ from __future__ import annotations
 import math
 import time as _time
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -236,6 +237,33 @@ def format_rows(rows, scene_name) -> str:
     return "\n".join(lines)
 
 
+def plot_rows(rows, scene_name, path) -> str:
+    """Work–precision plot (COM error against wall time, log–log, one curve per scheme) as
+    PNG; returns a note (matplotlib is optional: without it no plot is written)."""
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return "plot skipped: matplotlib is not installed (pip install matplotlib)"
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    done = [r for r in rows[1:] if r["com_position_error"] > 0.0]
+    for scheme in dict.fromkeys(r["scheme"] for r in done):
+        pts = sorted((r for r in done if r["scheme"] == scheme),
+                     key=lambda r: r["com_position_error"])
+        ax.loglog([r["com_position_error"] for r in pts], [r["wall_time_s"] for r in pts], "o-",
+                  label=scheme)
+    ax.set_xlabel("max COM position error (m)")
+    ax.set_ylabel("wall time (s)")
+    ax.set_title(scene_name)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(title="coupling scheme")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return f"wrote {path}"
+
+
 def main(scene_name, overrides, duration, budget, output, com_error) -> int:
     """``missions accuracy`` on an orbit scene: run, write the dataset, print the table and,
     with ``com_error`` (a length such as ``"1 mm"``), the cheapest setting within it."""
@@ -250,7 +278,9 @@ def main(scene_name, overrides, duration, budget, output, com_error) -> int:
     scene = load_scene(scene_name, overrides)
     rows = run_orbit_study(scene_name, overrides, duration, budget=budget, on_rung=show)
     print(format_rows(rows, scene.name))
-    print("wrote", write_study(rows, scene, output or f"{scene.name}_accuracy.nc"))
+    path = write_study(rows, scene, output or f"{scene.name}_accuracy.nc")
+    print("wrote", path)
+    print(plot_rows(rows, scene.name, str(Path(path).with_suffix(".png"))))
     if com_error is not None:
         limit = parse_quantity(com_error, "length", file="--com-error", field=())
         print(cheapest(rows, "com_position_error", limit, scene.name))
