@@ -69,8 +69,11 @@ def _pair_run(name, scheme, loads, refine=1.0):
 
 def before_after():
     """Wall time and COM error of the coupling before issue 9 against the defaults."""
+    from pathlib import Path
+
     import numpy as np
 
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
     from missions.run.com_schemes import DEFAULT_COUPLING_SCHEME, DEFAULT_LOAD_UPDATES
 
     print("| scene | wall before (s) | wall after (s) | after/before | COM error before (m) "

@@ -14,10 +14,12 @@ smallest step; the observed order log2(e(2h)/e(h)); the error at the case's defa
 import math
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, "tests")
+ROOT = Path(__file__).resolve().parents[1]
+sys.path[:0] = [str(ROOT), str(ROOT / "tests")]     # run from anywhere, the worktree's code
 
 from missions.output.dataset import Recorder  # noqa: E402
 from missions.run.com_schemes import COUPLING_SCHEMES  # noqa: E402
