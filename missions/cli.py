@@ -4,7 +4,8 @@
 [--set KEY=VALUE]... [--quiet] | report RUN.nc... [-o X.html|X.md] |
 export RUN.nc --vtk DIR | sweep NAME --over KEY=V1|V2 |
 accuracy NAME|FILE [-o TABLE.csv] [--set KEY=VALUE]... [--duration TIME] [--quick]
-[--budget SECONDS]``.
+[--budget SECONDS] [--com-error LENGTH] | effects NAME|FILE [--set KEY=VALUE]...
+[--duration TIME]``.
 
 Exit codes: 0 success; 1 the run failed or ended early (the partial dataset is
 still written); 2 bad usage or a bad scenario (one line naming the file and the
@@ -144,6 +145,7 @@ def _cmd_accuracy(args):
     from pathlib import Path
 
     from missions.studies import accuracy
+    from missions.scenario.loading import load_scene
     from missions.scenario.quantities import parse_quantity
 
     duration = None if args.duration is None else parse_quantity(args.duration, "time",
@@ -154,6 +156,11 @@ def _cmd_accuracy(args):
         print(f"  {row.rung.label}: {row.trajectory.wall_time:.1f} s wall; {state}",
               file=sys.stderr, flush=True)
 
+    if load_scene(args.scene, args.overrides).orbit is not None:
+        from missions.studies import orbit_accuracy
+
+        return orbit_accuracy.main(args.scene, args.overrides, duration, args.budget,
+                                   args.output, args.com_error)
     study = accuracy.run_study(args.scene, args.overrides, duration=duration, quick=args.quick,
                                budget=args.budget, on_rung=show)
     output = args.output or f"{study.scene_name}_accuracy.csv"
@@ -161,6 +168,16 @@ def _cmd_accuracy(args):
     print(accuracy.format_table(study))
     print(f"wrote {output}")
     print(accuracy.plot(study, str(Path(output).with_suffix(".png"))))
+    return EXIT_OK
+
+
+def _cmd_effects(args):
+    from missions.scenario.quantities import parse_quantity
+    from missions.studies import effects
+
+    duration = None if args.duration is None else parse_quantity(args.duration, "time",
+                                                                  file="--duration", field=())
+    print(effects.format_budget(*effects.effect_budget(args.scene, args.overrides, duration)))
     return EXIT_OK
 
 
@@ -264,7 +281,16 @@ def _parser():
                      help="at most the first 1 s and a 5 s budget per run (about a minute)")
     sub.add_argument("--budget", type=float, metavar="SECONDS",
                      help="wall-time limit of each run (default 300, --quick 5)")
+    sub.add_argument("--com-error", metavar="LENGTH",
+                     help='orbit scenes: print the cheapest setting within this COM error, e.g. "1 mm"')
     sub.set_defaults(handler=_cmd_accuracy)
+
+    sub = commands.add_parser("effects", help="effect budget of an orbit scene: what each "
+                              "effect changes and costs")
+    sub.add_argument("scene", metavar="NAME|FILE")
+    add_overrides(sub)
+    sub.add_argument("--duration", metavar="TIME", help='simulate only the first TIME')
+    sub.set_defaults(handler=_cmd_effects)
 
     sub = commands.add_parser("report", help="orbit-attitude comparison report of datasets")
     sub.add_argument("datasets", nargs="+", metavar="RUN.nc",

@@ -15,6 +15,8 @@ netCDF gives each dimension one size, so the corner dimensions are
 
 from dataclasses import dataclass
 
+from orbit.shadow import EVENT_KINDS
+
 
 @dataclass(frozen=True)
 class Variable:
@@ -100,6 +102,14 @@ VARIABLES = {
     "srp_force": Variable((_T, "xyz"), "N", "total solar radiation pressure force",
                           frame="orbit"),
     "drag_force": Variable((_T, "xyz"), "N", "total atmospheric drag force", frame="orbit"),
+    # shadow events (coupling scheme "events": missions.run.coupling)
+    "shadow_event_time": Variable(("shadow_event",), "s", "time since the scene epoch at "
+                                  "which an exterior face centre crosses a shadow boundary "
+                                  "(located to 0.1 ms on the predicted motion)"),
+    "shadow_event_face": Variable(("shadow_event",), "1", "exterior face (0-based, as "
+                                  "face_nodes) of the shadow event"),
+    "shadow_event_kind": Variable(("shadow_event",), "1", "kind of the shadow event ("
+                                  + ", ".join(EVENT_KINDS) + ")"),
     # control and solver
     "control_error": Variable((_T, "cell"), "m", "shape-control error: distance of the cell's "
                               "top-face centre to the target surface"),
@@ -204,6 +214,22 @@ VARIABLES.update({
                                             "linear-superposition prediction)", frame="structure"),
     "thesis_tip_displacement_y": Variable(("combination",), "1", "y-displacement at the "
                                           "bottom from thesis Table 3 (unit not stated there)"),
+    # accuracy study of orbit-coupled scenes (missions.studies.orbit_accuracy)
+    "setting": Variable(("setting",), "1", "solver setting (rung) of the accuracy study"),
+    "accuracy_coupling_scheme": Variable(("setting",), "1", "coupling scheme of the rung"),
+    "accuracy_note": Variable(("setting",), "1", "reference, or where the budget stopped it"),
+    "accuracy_wall_time": Variable(("setting",), "s", "wall time of the rung's run"),
+    "accuracy_simulated_time": Variable(("setting",), "s", "simulated time the run reached"),
+    "accuracy_projected_wall_time": Variable(("setting",), "s", "wall time to the scene's end, "
+                                             "projected from the measured rate"),
+    "com_position_error": Variable(("setting",), "m", "largest centre-of-mass position error "
+                                   "against the reference over the output times"),
+    "attitude_error": Variable(("setting",), "deg", "largest angle of the rotation between the "
+                               "best-fit attitudes of the run and the reference"),
+    "shadow_event_time_error": Variable(("setting",), "s", "largest time error of the shadow "
+                                        "events both runs located"),
+    "srp_impulse_error": Variable(("setting",), "N s", "error of the total SRP impulse over "
+                                  "the run"),
     # valve networks ([analysis] kind = "valve_network")
     "architecture": Variable(("architecture",), "1", "valve architecture of the colony"),
     **{name: Variable(("architecture",), units, long_name)
