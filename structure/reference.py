@@ -45,7 +45,7 @@ import time as _time
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-from scipy.integrate import solve_ivp
+from scipy.integrate import BDF, Radau, solve_ivp
 
 from .errors import IntegrationFailed, InvalidInput
 from .integrators import Sample, SolverStats
@@ -121,6 +121,75 @@ def _node_blocks(upper: np.ndarray, lower: np.ndarray) -> sp.bsr_matrix:
     return sp.bsr_matrix((blocks, np.arange(n), np.arange(n + 1)), shape=(6 * n, 6 * n))
 
 
+class ReducedLU:
+    """LU of the Newton matrix ``A = a I - J`` of BDF/Radau by block elimination of
+    the configuration rows (Schur complement onto the velocities).
+
+    With the state blocks ``y = (q, v, D)`` (``q = (x, ψ)``, 6n; ``v``, 6n) and
+    the pattern of :func:`jacobian_pattern` (``A_qq`` diagonal on ``x`` and 3×3
+    blocks on ``ψ``; the row and column of ``D`` empty) ::
+
+        S = A_vv - A_vq A_qq⁻¹ A_qv,     S x_v = b_v - A_vq A_qq⁻¹ b_q,
+        x_q = A_qq⁻¹ (b_q - A_qv x_v),   x_D = b_D / A_DD
+
+    ``S ≈ M⁻¹ (a² M + a C + K)`` has the sparsity of the stiffness matrix and is
+    factorised like generalised-α's Newton matrix (minimum degree on
+    ``S + Sᵀ``, diagonal pivots; Golub & Van Loan 2013, §3.2 and §4.2 on LU of
+    diagonally dominant and symmetric positive definite matrices). SuperLU's
+    default on the full ``A`` (COLAMD with partial pivoting) picks the large
+    stiffness entries ``c M⁻¹ K`` as pivots and fills in ~4·10⁶ entries on
+    the 432-node sheet, against ~6·10⁵ here (docs/accuracy.md, "Reference
+    integrators on inflate_sheet"). Complex ``A`` (Radau) works alike.
+    """
+
+    def __init__(self, A, n: int):
+        A = sp.csr_matrix(A)
+        q, v = slice(0, 6 * n), slice(6 * n, 12 * n)
+        index = np.arange(6 * n).reshape(2 * n, 3)
+        rows = np.repeat(index, 3, axis=1).ravel()
+        cols = np.tile(index, (1, 3)).ravel()
+        blocks = np.asarray(A[q, q][rows, cols]).reshape(2 * n, 3, 3)
+        self._qq_inv = sp.bsr_matrix((np.linalg.inv(blocks), np.arange(2 * n),
+                                      np.arange(2 * n + 1)), shape=(6 * n, 6 * n)).tocsr()
+        self._qv, self._vq = A[q, v], A[v, q]
+        schur = A[v, v] - self._vq @ (self._qq_inv @ self._qv)
+        self._lu = spla.splu(sp.csc_matrix(schur), permc_spec="MMD_AT_PLUS_A",
+                             diag_pivot_thresh=0.0)
+        self._dd = A[-1, -1]
+        self._n = n
+
+    def solve(self, b):
+        """``A⁻¹ b`` for ``b`` of shape (12n+1,)."""
+        n = self._n
+        bq, bv = b[:6 * n], b[6 * n:12 * n]
+        xv = self._lu.solve(bv - self._vq @ (self._qq_inv @ bq))
+        xq = self._qq_inv @ (bq - self._qv @ xv)
+        return np.concatenate([xq, xv, [b[-1] / self._dd]])
+
+
+def _reduced_lu_solver(base):
+    """``base`` (scipy's BDF or Radau) factorising its Newton matrices with :class:`ReducedLU`."""
+
+    class Solver(base):
+        def __init__(self, fun, t0, y0, t_bound, **options):
+            super().__init__(fun, t0, y0, t_bound, **options)
+            n = (self.n - 1) // 12
+
+            def lu(A):
+                self.nlu += 1
+                return ReducedLU(A, n)
+
+            self.lu = lu
+            self.solve_lu = lambda LU, b: LU.solve(b)
+
+    Solver.__name__ = f"Reduced{base.__name__}"
+    return Solver
+
+
+#: The implicit methods with the reduced factorisation of :class:`ReducedLU`.
+REDUCED_SOLVERS = {"BDF": _reduced_lu_solver(BDF), "Radau": _reduced_lu_solver(Radau)}
+
+
 class ReferenceIntegrator:
     """``solve_ivp`` integration of a :class:`StructuralModel` from ``(t0, state)``.
 
@@ -161,8 +230,10 @@ class ReferenceIntegrator:
         self._fixed = np.ones(model.frame.n_dof, dtype=bool)
         self._fixed[model.free] = False
         self._options = {}
+        self._solver = method
         if method in IMPLICIT and model.mass_model == "lumped":
             self._options["jac"] = self._jacobian
+            self._solver = REDUCED_SOLVERS[method]
             self._to_y = _configuration_permutation(self._n)
         self._base = self.state.rot
         self.restart()
@@ -283,7 +354,7 @@ class ReferenceIntegrator:
         eps = 1e-12 * max(1.0, abs(t_end))
         while self.t < t_end - eps:
             due = sample_times[(sample_times > self.t + eps) & (sample_times <= t_end + eps)]
-            sol = solve_ivp(self._rhs, (self.t, t_end), self._pack(), method=self.method,
+            sol = solve_ivp(self._rhs, (self.t, t_end), self._pack(), method=self._solver,
                             rtol=self.rtol, atol=self.atol, dense_output=due.size > 0,
                             events=_rotation_limit, **self._options)
             if sol.status < 0:
