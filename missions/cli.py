@@ -3,7 +3,7 @@
 ``missions list | show NAME | check FILE | doctor | run NAME|FILE [-o PATH]
 [--set KEY=VALUE]... [--quiet] | report RUN.nc... | sweep NAME --over KEY=V1|V2 |
 accuracy NAME|FILE [-o TABLE.csv] [--set KEY=VALUE]... [--duration TIME] [--quick]
-[--budget SECONDS]``.
+[--budget SECONDS] | effects NAME|FILE [--set KEY=VALUE]... [--duration TIME] [-o OUT.nc]``.
 
 Exit codes: 0 success; 1 the run failed or ended early (the partial dataset is
 still written); 2 bad usage or a bad scenario (one line naming the file and the
@@ -128,6 +128,27 @@ def _cmd_accuracy(args):
     return EXIT_OK
 
 
+def _cmd_effects(args):
+    from pathlib import Path
+
+    from missions.scenario.quantities import parse_quantity
+    from missions.studies import effects
+
+    duration = None if args.duration is None else parse_quantity(args.duration, "time",
+                                                                  file="--duration", field=())
+
+    def show(line):
+        print(f"  {line.effect.name}: {line.note or 'measured'}", file=sys.stderr, flush=True)
+
+    budget = effects.run_budget(args.scene, args.overrides, duration=duration, on_line=show)
+    output = args.output or f"{budget.scene_name}_effects.nc"
+    effects.write_dataset(budget, output)
+    print(effects.format_table(budget))
+    print(f"wrote {output}")
+    print(effects.plot(budget, str(Path(output).with_suffix(".png"))))
+    return EXIT_OK
+
+
 def _ephemeris_report():
     """(ok, line) about DE421 from skyfield-data, loaded offline."""
     import os
@@ -229,6 +250,14 @@ def _parser():
     sub.add_argument("--budget", type=float, metavar="SECONDS",
                      help="wall-time limit of each run (default 300, --quick 5)")
     sub.set_defaults(handler=_cmd_accuracy)
+
+    sub = commands.add_parser("effects", help="effect budget: what each effect changes and costs")
+    sub.add_argument("scene", metavar="NAME|FILE")
+    sub.add_argument("-o", "--output", metavar="OUT.nc",
+                     help="dataset (default NAME_effects.nc; the plot goes beside it as .png)")
+    add_overrides(sub)
+    sub.add_argument("--duration", metavar="TIME", help='simulate only the first TIME, e.g. "600 s"')
+    sub.set_defaults(handler=_cmd_effects)
 
     sub = commands.add_parser("report", help="orbit-attitude comparison report of datasets")
     sub.add_argument("datasets", nargs="+", metavar="RUN.nc")

@@ -195,6 +195,24 @@ VARIABLES.update({
                              "damaged cells"),
     "target_pattern": Variable(("colony_i", "colony_j"), "1", "target pattern (1 = full) "
                                "indexed [i, j]"),
+    # effect budget (missions effects, missions.studies.effects)
+    "effect": Variable(("effect",), "1", "effect or model-fidelity step of the budget"),
+    "effect_with": Variable(("effect",), "1", "--set overrides of the run with the effect"),
+    "effect_without": Variable(("effect",), "1", "--set overrides of the run without the "
+                               "effect (or at the lower fidelity)"),
+    "effect_com_position_change": Variable(("effect",), "m", "change of the final centre-of-mass "
+                                           "position the effect makes"),
+    "effect_com_deviation_change": Variable(("effect", "rsw"), "m", "change of the final "
+                                            "centre-of-mass deviation from the reference orbit",
+                                            frame="rsw"),
+    "effect_attitude_change": Variable(("effect",), "rad", "angle between the final best-fit "
+                                       "attitudes with and without the effect"),
+    "effect_final_shape_change": Variable(("effect",), "m", "largest node distance between the "
+                                          "final shapes after the best rigid fit"),
+    "effect_wall_time_with": Variable(("effect",), "s", "wall time of the run with the effect"),
+    "effect_wall_time_without": Variable(("effect",), "s", "wall time of the run without it"),
+    "effect_below_tolerance": Variable(("effect",), "1", "1 if every change is below the "
+                                       "scene's tolerance (the effect can be left out), else 0"),
 })
 
 

@@ -1,0 +1,343 @@
+"""The effect budget of a scene (docs/accuracy.md, "Effect budget"): ``missions effects SCENE``.
+
+For each effect a scene could include, the scene runs *with* and *without* it
+(or at the next and the present fidelity level) and the budget reports how much
+the headline results change at the end of the run and what the effect costs in
+wall time:
+
+``com_position_change`` = ``|R_with − R_without|`` (m)
+    the final centre-of-mass position (orbit frame);
+``com_deviation_change`` = ``d_with − d_without`` (m, RSW)
+    the final COM deviation from the reference orbit (docs/orbit_coupling.md);
+``attitude_change`` (rad)
+    the angle of the rotation ``q_with q_without*`` between the two final
+    best-fit attitudes (:func:`attitude_angle`);
+``final_shape_change`` = ``max_i |x_i − (Q x'_i + c)|`` (m)
+    the final shapes after the best rigid fit (Kabsch 1976,
+    :func:`missions.studies.accuracy.rigid_fit`).
+
+An effect is *below tolerance* when the COM position and deviation and the
+shape change less than the scene's ``solver.tolerance`` τ and the attitude less
+than ``τ / L`` (``L`` the largest node distance from the COM: the far end then
+moves less than τ). An effect the scene does not include has ``with`` equal to
+``without`` — the same run — and contributes exactly zero; the next fidelity
+levels (J2 for point gravity, conical for cylindrical shadow, NRLMSIS for the
+exponential atmosphere, consistent for lumped mass, corotational for linear)
+are measured whether the scene uses them or not. Add an effect the scene lacks
+with ``--set`` (e.g. ``--set effects.srp=true``) to see what it would change.
+Point gravity is not optional in an ``[orbit]`` scene; its row says so.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from orbit.errors import OrbitError
+from structure.errors import StructureError
+
+from missions.output.dataset import Recorder
+from missions.run.coupling import orbit_simulation
+from missions.run.simulation import StructureSimulation
+from missions.scenario.errors import ScenarioError
+from missions.scenario.loading import load_scene
+from missions.studies.accuracy import rigid_fit
+
+#: Shadow models in increasing fidelity (orbit.shadow), and the drag density models
+#: compared (the exponential table, then NRLMSIS 2.1; orbit.atmosphere).
+SHADOW_LADDER = ("none", "cylindrical", "conical")
+DRAG_LADDER = ("exponential", "msis2.1")
+#: Metric names (dataset variables ``effect_<name>``, m or rad).
+METRICS = ("com_position_change", "com_deviation_change", "attitude_change", "final_shape_change")
+
+
+@dataclass(frozen=True)
+class Effect:
+    """One line of the budget: the ``--set`` overrides of the run with the effect and of
+    the run without it; ``note`` explains a line that is not measured or is zero."""
+
+    name: str
+    with_: tuple = ()
+    without: tuple = ()
+    note: str = ""
+
+
+@dataclass
+class Run:
+    """The final state of one run and its wall time (s); ``error`` if it did not finish."""
+
+    wall_time: float = math.nan
+    com_position: np.ndarray | None = None
+    com_deviation: np.ndarray | None = None
+    attitude: np.ndarray | None = None
+    x: np.ndarray | None = None
+    error: str | None = None
+
+
+@dataclass
+class Line:
+    """An effect's measured changes (:data:`METRICS`) and the wall times of its runs."""
+
+    effect: Effect
+    changes: dict = field(default_factory=dict)
+    wall_with: float = math.nan
+    wall_without: float = math.nan
+    below_tolerance: bool = False
+    note: str = ""
+
+
+@dataclass
+class Budget:
+    """The measured lines of one scene (as run: shortened and overridden), its
+    tolerance (m) and extent ``L`` (m, the largest node distance from the COM)."""
+
+    scene: object
+    scene_name: str
+    duration: float
+    tolerance: float
+    extent: float
+    lines: list
+
+
+def _inline(section) -> str:
+    """A scene table (e.g. ``effects.drag``) as a TOML inline table for ``--set``."""
+    def value(v):
+        return f'"{v}"' if isinstance(v, str) else repr(float(v))
+    return "{" + ", ".join(f"{k} = {value(v)}" for k, v in section.items()) + "}"
+
+
+def effects_of(scene) -> list[Effect]:
+    """The budget's lines for ``scene`` (module docstring)."""
+    e = scene.effects
+    lines = []
+    gravity = e["gravity"] in ("point", "j2")
+    if scene.orbit is not None:
+        lines.append(Effect("point gravity", note="required: an [orbit] scene needs gravity"))
+    for key in ("gravity_gradient", "extended_body"):
+        name = key.replace("_", " ")
+        lines.append(Effect(name, without=(f"effects.{key}=false",)) if e[key] and gravity
+                     else Effect(name, note="not in the scene"))
+    if gravity:
+        lines.append(Effect("J2", with_=("effects.gravity=\"j2\"",),
+                            without=("effects.gravity=\"point\"",)))
+    if e["srp"] is not None:
+        lines.append(Effect("SRP", without=("effects.srp=false", "effects.shadow=\"none\"")))
+        for low, high in zip(SHADOW_LADDER, SHADOW_LADDER[1:]):
+            lines.append(Effect(f"shadow {high} (against {low})", with_=(f"effects.shadow=\"{high}\"",),
+                                without=(f"effects.shadow=\"{low}\"",)))
+    else:
+        lines.append(Effect("SRP", note="not in the scene"))
+    if e["drag"] is not None:
+        drag = dict(e["drag"])
+        tables = {m: f"effects.drag={_inline({**drag, 'model': m})}" for m in DRAG_LADDER}
+        lines.append(Effect("drag (exponential)", with_=(tables["exponential"],),
+                            without=("effects.drag=false",)))
+        lines.append(Effect("drag NRLMSIS (against exponential)", with_=(tables["msis2.1"],),
+                            without=(tables["exponential"],)))
+    else:
+        lines.append(Effect("drag", note="not in the scene"))
+    thermal = [i for i, entry in enumerate(scene.schedule) if entry["kind"] == "thermal"]
+    lines.append(Effect("thermal loads", without=tuple(f"schedule.{i}.delta_temperature=\"0 K\""
+                                                       for i in thermal))
+                 if thermal else Effect("thermal loads", note="not in the scene"))
+    lines.append(Effect("consistent mass (against lumped)", with_=("structure.mass=\"consistent\"",),
+                        without=("structure.mass=\"lumped\"",)))
+    lines.append(Effect("corotational (against linear)",
+                        with_=("structure.formulation=\"corotational\"",),
+                        without=("structure.formulation=\"linear\"",)))
+    return lines
+
+
+class _Last:
+    """Recorder keeping the last sample of each variable."""
+
+    def __init__(self):
+        self.values = {}
+
+    def record(self, t, **values):
+        self.values.update(values)
+
+
+def run_final(scene) -> Run:
+    """Run a loaded ``scene`` and keep its final state (and the error that stopped it)."""
+    run = Run()
+    start = _time.perf_counter()
+    try:
+        sim = orbit_simulation(scene) if scene.orbit is not None else StructureSimulation(scene)
+        out = _Last()
+        sim.run(out)
+    except (ScenarioError, StructureError, OrbitError) as error:
+        run.error = str(error)
+        return run
+    run.wall_time = _time.perf_counter() - start
+    v = out.values
+    run.x = np.asarray(v["node_position"], dtype=float)
+    if "com_position" in v:
+        run.com_position = np.asarray(v["com_position"], dtype=float)
+        run.com_deviation = np.asarray(v["com_deviation"], dtype=float)
+        run.attitude = np.asarray(v["attitude_quaternion"], dtype=float)
+    return run
+
+
+def attitude_angle(q, p) -> float:
+    """Rotation angle (rad) of ``q p*`` for unit quaternions (w, x, y, z):
+    ``2 atan2(|vec(q p*)|, |w(q p*)|)`` (Shuster 1993, eq. 179; the atan2 form keeps
+    small angles accurate, where ``2 arccos |q·p|`` loses half the digits)."""
+    w = q[0] * p[0] + q[1:] @ p[1:]
+    vec = -q[0] * p[1:] + p[0] * q[1:] - np.cross(q[1:], p[1:])
+    return 2.0 * math.atan2(float(np.linalg.norm(vec)), abs(float(w)))
+
+
+def changes(with_: Run, without: Run) -> dict:
+    """The :data:`METRICS` between two finished runs (module docstring); NaN for the COM
+    and attitude of a scene without ``[orbit]``. Identical final shapes give exactly
+    zero (not the round-off of the rigid fit)."""
+    same = np.array_equal(with_.x, without.x)
+    shape = 0.0 if same else np.linalg.norm(with_.x - rigid_fit(without.x, with_.x), axis=-1).max()
+    out = {"final_shape_change": float(shape)}
+    if with_.com_position is None:
+        return {**out, "com_position_change": math.nan, "com_deviation_change": np.full(3, np.nan),
+                "attitude_change": math.nan}
+    return {**out, "com_position_change": float(np.linalg.norm(with_.com_position
+                                                                 - without.com_position)),
+            "com_deviation_change": with_.com_deviation - without.com_deviation,
+            "attitude_change": attitude_angle(with_.attitude, without.attitude)}
+
+
+def below_tolerance(change: dict, tolerance: float, extent: float) -> bool:
+    """Every change under ``tolerance`` (m), the attitude under ``tolerance / extent`` (rad)."""
+    lengths = [change["com_position_change"], float(np.linalg.norm(change["com_deviation_change"])),
+               change["final_shape_change"], change["attitude_change"] * extent]
+    return all(not value >= tolerance for value in lengths)   # NaN (no orbit) counts as below
+
+
+def run_budget(name_or_path, overrides=(), duration: float | None = None,
+               on_line=lambda line: None) -> Budget:
+    """Measure every line of :func:`effects_of` on a scene (each distinct run once).
+
+    ``overrides`` (``--set``) apply to every run; ``duration`` (s) shortens the scene
+    (``scene.duration``); ``on_line(line)`` is called after each line.
+    """
+    common = tuple(overrides) + ((f"scene.duration=\"{duration!r} s\"",) if duration else ())
+    scene = load_scene(name_or_path, common)
+    for section in ("analysis", "control"):
+        if getattr(scene, section) is not None:
+            raise ScenarioError(scene.path, (section,), "the effect budget runs a time history; "
+                                "remove this section or use another scene")
+    runs = {}   # resolved scene text -> Run
+
+    def measured(extra):
+        """The run of the scene with ``extra`` overrides; runs of equal scenes are shared."""
+        try:
+            variant = load_scene(name_or_path, common + tuple(extra))
+        except ScenarioError as error:
+            return Run(error=str(error))
+        if variant.resolved_text not in runs:
+            runs[variant.resolved_text] = run_final(variant)
+        return runs[variant.resolved_text]
+
+    base = measured(())
+    if base.error:
+        raise ScenarioError(scene.path, (), f"the scene itself does not run: {base.error}")
+    extent = float(np.linalg.norm(base.x - base.x.mean(axis=0), axis=-1).max())
+    tolerance = scene.solver["tolerance"]
+    lines = []
+    for effect in effects_of(scene):
+        line = Line(effect, note=effect.note)
+        if not effect.note:
+            with_, without = measured(effect.with_), measured(effect.without)
+            line.wall_with, line.wall_without = with_.wall_time, without.wall_time
+            failed = with_.error or without.error
+            if failed:
+                line.note = f"did not run: {failed}"
+            else:
+                line.changes = changes(with_, without)
+                line.below_tolerance = below_tolerance(line.changes, tolerance, extent)
+                line.note = "below tolerance" if line.below_tolerance else ""
+        elif effect.note == "not in the scene":
+            line.changes = changes(base, base)
+            line.wall_with = line.wall_without = base.wall_time
+            line.below_tolerance = True
+        on_line(line)
+        lines.append(line)
+    return Budget(scene, scene.name, scene.duration, tolerance, extent, lines)
+
+
+def _metric(line, name):
+    value = line.changes.get(name)
+    if name == "com_deviation_change":
+        return np.full(3, np.nan) if value is None else np.asarray(value, dtype=float)
+    return math.nan if value is None else float(value)
+
+
+def write_dataset(budget: Budget, path) -> str:
+    """The budget as a dataset (dimension ``effect``; docs/datasets.md) at ``path``."""
+    recorder = Recorder()
+    lines = budget.lines
+    recorder.add_static("effect", np.array([l.effect.name for l in lines]))
+    recorder.add_static("effect_with", np.array([" ".join(l.effect.with_) or "(the scene)"
+                                                 for l in lines]))
+    recorder.add_static("effect_without", np.array([" ".join(l.effect.without) or "(the scene)"
+                                                    for l in lines]))
+    for name in METRICS:
+        recorder.add_static(f"effect_{name}", np.array([_metric(l, name) for l in lines]))
+    recorder.add_static("effect_wall_time_with", np.array([l.wall_with for l in lines]))
+    recorder.add_static("effect_wall_time_without", np.array([l.wall_without for l in lines]))
+    recorder.add_static("effect_below_tolerance", np.array([int(l.below_tolerance) for l in lines]))
+    settings = {"duration_s": budget.duration, "tolerance_m": budget.tolerance,
+                "extent_m": budget.extent}
+    recorder.write(path, budget.scene, settings)
+    return str(path)
+
+
+def format_table(budget: Budget) -> str:
+    """The budget as a markdown table."""
+    head = (f"{budget.scene_name}, first {budget.duration:g} s; tolerance {budget.tolerance:g} m "
+            f"(attitude {budget.tolerance / budget.extent:.1e} rad)\n\n"
+            "| effect | ΔCOM (m) | Δdeviation R, S, W (m) | Δattitude (rad) | Δshape (m) "
+            "| wall with (s) | wall without (s) | note |\n"
+            "| --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |")
+    rows = []
+    for l in budget.lines:
+        dev = _metric(l, "com_deviation_change")
+        rows.append(f"| {l.effect.name} | {_metric(l, 'com_position_change'):.2e} | "
+                    + ", ".join(f"{d:.1e}" for d in dev)
+                    + f" | {_metric(l, 'attitude_change'):.1e} | "
+                    f"{_metric(l, 'final_shape_change'):.1e} | {l.wall_with:.1f} | "
+                    f"{l.wall_without:.1f} | {l.note} |")
+    return "\n".join([head, *rows]).replace("nan", "—")
+
+
+def plot(budget: Budget, path) -> str:
+    """Contribution (largest length change, m: COM, shape, attitude × L) against extra wall
+    time (s) of each measured effect, with the tolerance as a line; returns a note."""
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return "matplotlib is not installed: no plot"
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    for l in budget.lines:
+        if not l.changes or l.effect.note:
+            continue
+        size = np.nanmax([_metric(l, "com_position_change"), _metric(l, "final_shape_change"),
+                          _metric(l, "attitude_change") * budget.extent, 1e-16])
+        cost = l.wall_with - l.wall_without
+        ax.scatter(cost, size, color="C3" if l.below_tolerance else "C0")
+        ax.annotate(l.effect.name, (cost, size), fontsize=7, xytext=(3, 3),
+                    textcoords="offset points")
+    ax.axhline(budget.tolerance, color="grey", linestyle="--", label="tolerance")
+    ax.set_yscale("log")
+    ax.set_xscale("symlog", linthresh=0.1)
+    ax.set_xlabel("extra wall time of the effect (s)")
+    ax.set_ylabel("change of the result (m)")
+    ax.set_title(f"effect budget: {budget.scene_name}, first {budget.duration:g} s")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return f"wrote {path}"
