@@ -139,7 +139,10 @@ class ReducedLU:
     default on the full ``A`` (COLAMD with partial pivoting) picks the large
     stiffness entries ``c M⁻¹ K`` as pivots and fills in ~4·10⁶ entries on
     the 432-node sheet, against ~6·10⁵ here (docs/accuracy.md, "Reference
-    integrators on inflate_sheet"). Complex ``A`` (Radau) works alike.
+    integrators on inflate_sheet"). A complex ``S`` (Radau's complex-conjugate
+    stage pair) is factorised as its real equivalent ``[[Re S, -Im S], [Im S,
+    Re S]]``: scipy's complex SuperLU is ~20× slower than the real one on this
+    matrix, the real equivalent ~8×.
     """
 
     def __init__(self, A, n: int):
@@ -153,16 +156,26 @@ class ReducedLU:
                                       np.arange(2 * n + 1)), shape=(6 * n, 6 * n)).tocsr()
         self._qv, self._vq = A[q, v], A[v, q]
         schur = A[v, v] - self._vq @ (self._qq_inv @ self._qv)
+        self._complex = np.iscomplexobj(schur)
+        if self._complex:   # the real equivalent [[Re, -Im], [Im, Re]], interleaved per unknown
+            schur = (sp.kron(schur.real, np.eye(2))
+                     + sp.kron(schur.imag, np.array([[0.0, -1.0], [1.0, 0.0]])))
         self._lu = spla.splu(sp.csc_matrix(schur), permc_spec="MMD_AT_PLUS_A",
                              diag_pivot_thresh=0.0)
         self._dd = A[-1, -1]
         self._n = n
 
+    def _solve_schur(self, b):
+        if not self._complex:
+            return self._lu.solve(b)
+        x = self._lu.solve(np.column_stack([b.real, b.imag]).ravel())
+        return x[0::2] + 1j * x[1::2]
+
     def solve(self, b):
         """``A⁻¹ b`` for ``b`` of shape (12n+1,)."""
         n = self._n
         bq, bv = b[:6 * n], b[6 * n:12 * n]
-        xv = self._lu.solve(bv - self._vq @ (self._qq_inv @ bq))
+        xv = self._solve_schur(bv - self._vq @ (self._qq_inv @ bq))
         xq = self._qq_inv @ (bq - self._qv @ xv)
         return np.concatenate([xq, xv, [b[-1] / self._dd]])
 

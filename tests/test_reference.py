@@ -3,6 +3,8 @@ solutions, against generalised-α, and implicit against explicit."""
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 
 from scenes import silicone_scene
 
@@ -191,3 +193,25 @@ def test_analytic_jacobian_matches_finite_differences_within_its_pattern(one_cel
     # the tangent leaves out the moment terms of δB and the configuration dependence of
     # the damping force: a quasi-Newton matrix within 1 % at 0.1 % strain
     assert np.max(np.abs(J - fd)) < 1e-2 * scale
+
+
+@pytest.mark.parametrize("shift", [1e3, 2e3 + 1.5e3j])   # BDF's 1/(h c); Radau's complex pair
+def test_reduced_lu_solves_the_newton_matrix_like_a_direct_sparse_solve(one_cell, shift):
+    # Reference: SuperLU with partial pivoting on the full matrix A = a I - J
+    # (scipy.sparse.linalg.spsolve); the block elimination is exact algebra, so the two
+    # agree to round-off, ~cond(A) ε.
+    from structure.reference import ReducedLU
+
+    sim = StructureSimulation(load_scene(one_cell, ["solver.integrator=BDF",
+                                                    "solver.adaptive=false"]))
+    ig = sim.integrator
+    rng = np.random.default_rng(2)
+    y = ig._pack()
+    y[6 * ig._n:12 * ig._n] += 1e-3 * rng.standard_normal(6 * ig._n)   # moving: ψ̇ couples ψ
+    J = ig._jacobian(0.3, y)
+    A = (shift * sp.eye(J.shape[0], format="csc") - J).tocsc()
+    b = rng.standard_normal(J.shape[0]) * (1 + 1j if np.iscomplexobj(shift) else 1)
+    direct = spla.spsolve(A, b)
+    reduced = ReducedLU(A, ig._n).solve(b)
+    assert np.linalg.norm(reduced - direct) < 1e-10 * np.linalg.norm(direct)
+    assert np.linalg.norm(A @ reduced - b) < 1e-10 * np.linalg.norm(b)
