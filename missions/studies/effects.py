@@ -51,6 +51,8 @@ from missions.studies.accuracy import rigid_fit
 SHADOW_LADDER = ("none", "cylindrical", "conical")
 DRAG_LADDER = ("exponential", "msis2.1")
 #: Metric names (dataset variables ``effect_<name>``, m or rad).
+#: The validated sections of a scene that decide its run (equal sections: one run).
+_VALIDATED = ("meta", "structure", "schedule", "orbit", "effects", "solver", "output")
 METRICS = ("com_position_change", "com_deviation_change", "attitude_change", "final_shape_change")
 
 
@@ -227,7 +229,7 @@ def run_budget(name_or_path, overrides=(), duration: float | None = None,
         if getattr(scene, section) is not None:
             raise ScenarioError(scene.path, (section,), "the effect budget runs a time history; "
                                 "remove this section or use another scene")
-    runs = {}   # resolved scene text -> Run
+    runs = {}   # validated sections -> Run
 
     def measured(extra):
         """The run of the scene with ``extra`` overrides; runs of equal scenes are shared."""
@@ -235,9 +237,10 @@ def run_budget(name_or_path, overrides=(), duration: float | None = None,
             variant = load_scene(name_or_path, common + tuple(extra))
         except ScenarioError as error:
             return Run(error=str(error))
-        if variant.resolved_text not in runs:
-            runs[variant.resolved_text] = run_final(variant)
-        return runs[variant.resolved_text]
+        key = repr(tuple(getattr(variant, name) for name in _VALIDATED))
+        if key not in runs:
+            runs[key] = run_final(variant)
+        return runs[key]
 
     base = measured(())
     if base.error:
