@@ -336,6 +336,7 @@ def plot(budget: Budget, path) -> str:
     ax.axhline(budget.tolerance, color="grey", linestyle="--", label="tolerance")
     ax.set_yscale("log")
     ax.set_xscale("symlog", linthresh=0.1)
+    ax.margins(x=0.3)
     ax.set_xlabel("extra wall time of the effect (s)")
     ax.set_ylabel("change of the result (m)")
     ax.set_title(f"effect budget: {budget.scene_name}, first {budget.duration:g} s")
