@@ -3,7 +3,13 @@
 References: a flat plate facing the Sun with total specular reflection feels the
 radiation force F = 2 P A along the Sun line (Montenbruck & Gill 2000, eq. 3.75, with
 ε = 0 and θ = 0), so with no other force its centre of mass moves by
-Δ = ½ (2 P A / m) t² in a time t; a run compared with itself changes nothing.
+Δ = ½ (2 P A / m) t² in a time t; a run compared with itself changes nothing. In the
+equatorial plane J2 adds the radial acceleration f = (3/2) J2 μ R²/r⁴ inwards (Vallado
+2013, eq. 8-28 at latitude 0); over t ≪ 1/n a circular orbit started at the point-mass
+circular speed is displaced by ½ f t² (Hill–Clohessy–Wiltshire with constant radial
+forcing, Vallado 2013 §6.8: x = f/n² (1 − cos nt), y = −2 f/n² (nt − sin nt), so
+|Δ| = ½ f t² (1 + O((nt)²)); 0.3 % at t = 60 s in LEO), with WGS-84 μ and R and the EGM2008
+J2.
 """
 
 import math
@@ -112,3 +118,21 @@ def test_the_budget_dataset_has_one_entry_per_effect(tmp_path):
         assert list(ds["effect"].values) == [line.effect.name for line in budget.lines]
         assert ds["effect_com_deviation_change"].dims == ("effect", "rsw")
         assert ds["effect_com_position_change"].attrs["units"] == "m"
+
+
+def test_j2_displaces_a_leo_cell_by_half_its_radial_acceleration_t_squared():
+    mu, radius, j2, r, t = 3.986004418e14, 6378137.0, 1.08262668e-3, 6.771e6, 60.0
+    budget = lines(effects.run_budget("leo_single_cell", ['scene.output_interval="20 s"'],
+                                      duration=t))
+    f = 1.5 * j2 * mu * radius**2 / r**4                               # 1.25e-2 m/s²
+    assert budget["J2"].changes["com_position_change"] == pytest.approx(0.5 * f * t**2, rel=0.01)
+    # the reference orbit carries the same gravity model: the deviation hardly changes
+    assert np.linalg.norm(budget["J2"].changes["com_deviation_change"]) < 1e-3
+
+
+def test_missions_effects_writes_the_dataset_and_the_plot(tmp_path):
+    from missions.cli import main
+
+    out = tmp_path / "plate_effects.nc"
+    assert main(["effects", str(plate(tmp_path, srp=True)), "-o", str(out)]) == 0
+    assert out.exists() and out.with_suffix(".png").exists()
