@@ -30,6 +30,9 @@ the sparsity pattern of the frame's connectivity, :func:`jacobian_pattern`);
 a finite-difference Jacobian with ``jac_sparsity`` would cost one force
 evaluation per colour of the pattern (~25 × 12 for a lattice) and scipy's
 difference steps overflow on the column of ``D``, on which nothing depends.
+Their Newton matrices ``a I - J`` are factorised by :class:`ReducedLU` (block
+elimination onto the velocities), through subclasses of scipy's solvers
+(:data:`REDUCED_SOLVERS`).
 With a consistent mass matrix ``M⁻¹`` couples every node: the Jacobian is
 dense and taken by finite differences (small models only).
 
