@@ -5,7 +5,7 @@
 export RUN.nc --vtk DIR | sweep NAME --over KEY=V1|V2 |
 accuracy NAME|FILE [-o TABLE.csv] [--set KEY=VALUE]... [--duration TIME] [--quick]
 [--budget SECONDS] [--com-error LENGTH] | effects NAME|FILE [--set KEY=VALUE]...
-[--duration TIME]``.
+[--duration TIME] [-o OUT.nc]``.
 
 Exit codes: 0 success; 1 the run failed or ended early (the partial dataset is
 still written); 2 bad usage or a bad scenario (one line naming the file and the
@@ -172,12 +172,23 @@ def _cmd_accuracy(args):
 
 
 def _cmd_effects(args):
+    from pathlib import Path
+
     from missions.scenario.quantities import parse_quantity
     from missions.studies import effects
 
     duration = None if args.duration is None else parse_quantity(args.duration, "time",
                                                                   file="--duration", field=())
-    print(effects.format_budget(*effects.effect_budget(args.scene, args.overrides, duration)))
+
+    def show(line):
+        print(f"  {line.effect.name}: {line.note or 'measured'}", file=sys.stderr, flush=True)
+
+    budget = effects.run_budget(args.scene, args.overrides, duration=duration, on_line=show)
+    output = args.output or f"{budget.scene_name}_effects.nc"
+    effects.write_dataset(budget, output)
+    print(effects.format_table(budget))
+    print(f"wrote {output}")
+    print(effects.plot(budget, str(Path(output).with_suffix(".png"))))
     return EXIT_OK
 
 
@@ -285,11 +296,12 @@ def _parser():
                      help='orbit scenes: print the cheapest setting within this COM error, e.g. "1 mm"')
     sub.set_defaults(handler=_cmd_accuracy)
 
-    sub = commands.add_parser("effects", help="effect budget of an orbit scene: what each "
-                              "effect changes and costs")
+    sub = commands.add_parser("effects", help="effect budget: what each effect changes and costs")
     sub.add_argument("scene", metavar="NAME|FILE")
+    sub.add_argument("-o", "--output", metavar="OUT.nc",
+                     help="dataset (default NAME_effects.nc; the plot goes beside it as .png)")
     add_overrides(sub)
-    sub.add_argument("--duration", metavar="TIME", help='simulate only the first TIME')
+    sub.add_argument("--duration", metavar="TIME", help='simulate only the first TIME, e.g. "600 s"')
     sub.set_defaults(handler=_cmd_effects)
 
     sub = commands.add_parser("report", help="orbit-attitude comparison report of datasets")
