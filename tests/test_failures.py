@@ -63,10 +63,16 @@ def test_an_overdrawn_tank_is_refused_before_the_run(tmp_path):
     path = scenario(tmp_path, structure_extra='tank_mass = "1 ug"',
                     schedule_extra='\n[[schedule]]\nkind = "pump"\nfrom = "tank"\nto = "cells"\n'
                                    'start = "2 s"\nduration = "1 s"\namount = 0.5')
+    # It used to compute the inflation and stop at t = 2 s with exit 1 (issue 10): the
+    # tank's budget is known before the run, so check and run refuse it with exit 2.
     out = tmp_path / "tank.nc"
-    done = missions("run", str(path), "-o", str(out), "--quiet")
-    assert done.returncode == 1 and "tank" in done.stderr.lower()
-    assert xr.open_dataset(out, decode_times=False).attrs["complete"].startswith("false")
+    for command in (("check", str(path)), ("run", str(path), "-o", str(out), "--quiet")):
+        done = missions(*command)
+        assert done.returncode == 2, done.stderr
+        line = done.stderr.strip()
+        assert "\n" not in line and str(path) in line and "schedule[1].amount" in line
+        assert "structure.tank_mass = 1e-09 kg" in line
+    assert not out.exists()
 
 
 def test_a_bad_field_names_file_field_and_expectation(tmp_path):

@@ -28,6 +28,11 @@ def add(section_text):
     return BASE + "\n" + section_text + "\n"
 
 
+TANK_PUMP = ('\n[[schedule]]\nkind = "pump"\nfrom = "tank"\nto = "cells"\nstart = "6 s"\n'
+             'duration = "1 s"\namount = {amount}\n')
+ORBIT = '[orbit]\nprimary = "earth"\n{state}\n\n[effects]\ngravity = "point"\n'
+SRP = "srp = true\n"
+
 DEEP = "x = " + "[" * 3000 + "]" * 3000 + "\n"
 
 #: (id, file content (str or bytes), overrides, field or "" for the whole file, fragment)
@@ -137,6 +142,41 @@ FILES = [
     ("extends-number", "extends = 3\n", (), "extends", "expected a built-in scene name"),
     ("both-elastic", edit("poisson_ratio = 0.25", 'poisson_ratio = 0.25\nshear_modulus = "1 GPa"'),
      (), "structure.material.shear_modulus", "exactly one"),
+    # -- failures the run used to find (exit 1 after computing), now refused by check ----
+    # BASE inflates every cell to its inflated gas mass by t = 5 s; venting 2 × that mass
+    # drives it to -1 × at the vent's end (structure.gas.GasSchedule's exact check).
+    ("vent-more-than-held", add('[[schedule]]\nkind = "vent"\nstart = "6 s"\n'
+                                'duration = "1 s"\namount = 2.0'), (),
+     "schedule[1].amount", "below 0"),
+    ("tank-overdrawn", edit('wall_thickness = "50 um"', 'wall_thickness = "50 um"\n'
+                            'tank_mass = "1 ug"') + TANK_PUMP.format(amount=0.5), (),
+     "schedule[1].amount", "tank_mass = 1e-09 kg"),
+    ("tank-empty", edit('wall_thickness = "50 um"', 'wall_thickness = "50 um"\n'
+                        'tank_mass = "0 kg"') + TANK_PUMP.format(amount=0.5), (),
+     "schedule[1].amount", "empties at t = 6 s"),
+    ("tank-pump-negative", edit('wall_thickness = "50 um"', 'wall_thickness = "50 um"\n'
+                                'tank_mass = "1 mg"') + TANK_PUMP.format(amount=-0.5), (),
+     "schedule[1].amount", "no return valve"),
+    # WGS-84 equatorial radius 6378.137 km: a COM at 6000 km is 378 km inside the Earth,
+    # at 6378.137 km + 2 cm the stowed 3 x 3 x 2 lattice (edge 2·∛(3·r²·t) = 1.44 cm for
+    # r = 5 cm, t = 50 um: half-diagonal 0.72 cm·√22 = 3.4 cm) reaches below the surface.
+    ("start-inside-earth", add(ORBIT.format(state='circular_radius = "6000 km"')), (),
+     "orbit.circular_radius", "the centre of mass is 3.78e+05 m below"),
+    ("start-node-below-surface", add(ORBIT.format(state='circular_radius = "6378137.02 m"')),
+     (), "orbit.circular_radius", "the lattice reaches"),
+    ("start-position-inside", add(ORBIT.format(state='position = ["1000 km", 0, 0]\n'
+                                                     'velocity = [0, "7 km/s", 0]')), (),
+     "orbit.position", "below"),
+    # DE421 (skyfield-data) spans 1899-07-29 .. 2053-10-08 (orbit/sun.py reads the span).
+    ("epoch-before-de421", add(ORBIT.format(state='circular_altitude = "400 km"') + SRP).replace(
+        'duration = "10 s"', 'duration = "10 s"\nepoch = "1850-01-01T00:00:00Z"'), (),
+     "scene.epoch", "outside the DE421 ephemeris"),
+    ("epoch-after-de421", add(ORBIT.format(state='circular_altitude = "400 km"') + SRP).replace(
+        'duration = "10 s"', 'duration = "10 s"\nepoch = "2060-01-01T00:00:00Z"'), (),
+     "scene.epoch", "outside the DE421 ephemeris"),
+    ("end-after-de421", add(ORBIT.format(state='circular_altitude = "400 km"') + SRP).replace(
+        'duration = "10 s"', 'duration = "3 d"\nepoch = "2053-10-07T00:00:00Z"'), (),
+     "scene.epoch", "outside the DE421 ephemeris"),
 ]
 
 #: (id, overrides, source fragment, field, message fragment) — on the valid BASE file.

@@ -298,6 +298,7 @@ title = "Child scene"
 
 [structure]
 cells = [4, 4, 2]
+initial = "inflated"          # a vent needs gas to let out (checked on load)
 
 [[schedule]]
 kind = "vent"

@@ -88,6 +88,7 @@ def validated_sections(data, file):
     }
     derived["effects"] = relations.derive_effects(sections["effects"], derived["orbit"],
                                                   tables.SRP, tables.DRAG, file)
+    relations.check_start(derived, file)
     return {name: freeze(section) for name, section in derived.items()}
 
 

@@ -2,7 +2,9 @@
 
 :mod:`missions.scenario.tables` checks each field on its own; this module
 checks what only holds between fields (exactly one of two, ids within the
-lattice, effects that need an orbit, ...) and derives the values the run needs
+lattice, effects that need an orbit, a gas schedule the cells and the tank can
+supply, a start above the primary's surface and within the Sun's ephemeris, ...)
+and derives the values the run needs
 (the shear modulus from Poisson's ratio, the inflated gas mass, the cell kinds,
 each schedule entry's cell weights and amount in kg).  Every function returns
 new sections and leaves its input as validation built it.
@@ -10,8 +12,14 @@ new sections and leaves its input as validation built it.
 
 import math
 
+import numpy as np
+
+from orbit.bodies import body_named
+from orbit.errors import EphemerisRangeError
 from orbit.sun import EPHEMERIS_PRIMARIES
-from structure.cells import gas_mass_for_volume
+from structure.cells import KINDS, gas_mass_for_volume
+from structure.errors import StructureError
+from structure.gas import CentralTank, GasSchedule, Inflation, Leak, PumpTransfer, ValveFeed, Vent
 
 from missions.scenario.errors import ScenarioError
 from missions.scenario.limits import MAX_FIXED_STEPS, STEP_RESOLUTION, check_lattice
@@ -91,11 +99,85 @@ def derive_schedule(schedule, structure, duration, file):
             unit, value = entry["amount"]
             entry["amount"] = value * structure["inflated_gas_mass"] if unit == "fraction" else value
         derived.append(entry)
+    check_gas_budget(derived, structure, file)
     return derived
 
 
 #: Pump routes: ``from`` -> (the ``to`` it needs, layer step from source to destination).
 PUMP_ROUTES = {"top": ("below", -1), "bottom": ("above", 1), "tank": ("cells", 0)}
+
+
+def gas_components(schedule, tank_mass):
+    """(schedule index, :mod:`structure.gas` component) of every gas entry of a derived
+    schedule (inflate, pump, vent, leak); the pumps from the tank share one
+    :class:`structure.gas.CentralTank` of ``tank_mass`` kg."""
+    out, tank = [], None
+    for index, entry in enumerate(schedule):
+        kind, weights = entry["kind"], np.asarray(entry.get("weights", ()), dtype=float)
+        ids = np.flatnonzero(weights)
+        window = (entry["start"], entry.get("duration"), entry.get("profile"))
+        if kind == "inflate":
+            out.append((index, Inflation(ids, entry["amount"] * weights[ids], *window)))
+        elif kind == "vent":
+            out.append((index, Vent(ids, entry["amount"] * weights[ids], *window)))
+        elif kind == "pump" and entry["pairs"][0][0] is None:
+            tank = tank or CentralTank(tank_mass)
+            cells = np.array([p[1] for p in entry["pairs"]])
+            amount = entry["amount"] * np.array([p[2] for p in entry["pairs"]])
+            out.append((index, ValveFeed(tank, cells, amount, *window)))
+        elif kind == "pump":
+            pairs = np.array([(p[0], p[1]) for p in entry["pairs"]], dtype=np.int64)
+            amount = entry["amount"] * np.array([p[2] for p in entry["pairs"]])
+            out.append((index, PumpTransfer(pairs, amount, *window)))
+        elif kind == "leak":
+            end = math.inf if entry["duration"] is None else entry["start"] + entry["duration"]
+            out.append((index, Leak(ids, entry["rate"] * weights[ids], entry["start"], end)))
+    return out
+
+
+def gas_schedule(structure, components):
+    """The :class:`structure.gas.GasSchedule` of ``components`` on the lattice of
+    ``[structure]`` (initial gas, cell kinds); raises what its checks raise."""
+    n_cells = int(np.prod(structure["cells"]))
+    kinds = np.array([KINDS.index(k) for k in structure["cell_kinds"]])
+    initial = structure["inflated_gas_mass"] if structure["initial"] == "inflated" else 0.0
+    return GasSchedule(n_cells, components, initial_mass=initial, kind=kinds)
+
+
+def check_gas_budget(schedule, structure, file):
+    """Refuse a schedule that vents or pumps more gas than a cell holds, or draws more
+    than ``structure.tank_mass`` from the tank.
+
+    The check is :class:`structure.gas.GasSchedule`'s own (exact, at every
+    breakpoint and interior extremum), run on the scene's entries; the entry
+    blamed is one whose addition to the entries before it makes the schedule
+    fail (a bisection over the prefixes: ``log2(n)`` schedules built).
+    """
+    entries = gas_components(schedule, structure["tank_mass"])
+    if not entries:
+        return
+
+    def failure(count):
+        try:
+            gas_schedule(structure, [c for _, c in entries[:count]])
+        except StructureError as error:
+            return error
+        return None
+
+    error = failure(len(entries))
+    if error is None:
+        return
+    good, bad = 0, len(entries)        # prefix `good` builds, prefix `bad` fails
+    while bad - good > 1:
+        middle = (good + bad) // 2
+        good, bad = (good, middle) if failure(middle) else (middle, bad)
+    error = failure(bad)
+    index = entries[bad - 1][0]
+    raise ScenarioError(file, ("schedule", index, "amount"), f"the gas schedule up to this "
+                        f"entry cannot be run: {error}" + (
+                            f" (structure.tank_mass = {structure['tank_mass']:.6g} kg)"
+                            if schedule[index]["kind"] == "pump" and
+                            schedule[index]["pairs"][0][0] is None else ""))
 
 
 def pump_pairs(entry, weights, structure, file, where):
@@ -113,6 +195,10 @@ def pump_pairs(entry, weights, structure, file, where):
         if structure["tank_mass"] is None:
             raise ScenarioError(file, where + ("from",), "a pump from the tank needs "
                                 "structure.tank_mass")
+        if entry["amount"][1] < 0:
+            raise ScenarioError(file, where + ("amount",), "expected an amount >= 0 with from = "
+                                "'tank': the tank has no return valve (a negative amount "
+                                f"reverses pumps between layers only); found {entry['amount'][1]:g}")
         return weights, tuple((None, c, w) for c, w in enumerate(weights) if w)
     if nz < 2:
         raise ScenarioError(file, where + ("from",), f"a pump between layers needs nz >= 2; "
@@ -172,6 +258,55 @@ def derive_orbit(orbit, file):
                                 "expected a non-zero direction; found [0, 0, 0]")
         out["sun"] = {**sun, "direction": tuple(x / norm for x in sun["direction"])}
     return out
+
+
+def lattice_extent(structure):
+    """Largest distance (m) of a lattice node from the lattice centre at t = 0: half the
+    diagonal ``(L/2)·√(nx² + ny² + nz²)`` of the lattice of rest edge ``L = 2 r_out``
+    (thesis Eq. 3-28), ``r_out = ∛(r³ + 3 V_s/4π)`` the outer radius of a shell of wall
+    volume ``V_s = 4π r_ref² t_ref`` (Eq. 3-26) around the gas radius ``r``
+    (``cell_radius`` inflated, 0 stowed)."""
+    gas_radius = structure["cell_radius"] if structure["initial"] == "inflated" else 0.0
+    wall = 4 * math.pi * structure["reference_radius"] ** 2 * structure["wall_thickness"]
+    edge = 2 * (gas_radius ** 3 + 3 * wall / (4 * math.pi)) ** (1 / 3)
+    return edge / 2 * math.sqrt(sum(n * n for n in structure["cells"]))
+
+
+def check_start(sections, file):
+    """Refuse an ``[orbit]`` scene that cannot start: its lattice (centred on the COM,
+    :func:`lattice_extent`) reaching below the primary's surface, or a Sun from DE421
+    (``sun = "ephemeris"`` on the Earth, used by SRP and shadows) outside the span of
+    the shipped kernel between the epoch and the end.  ``sections`` are the derived
+    sections; what the run itself would raise later is raised here, naming the field."""
+    orbit, effects, meta = sections["orbit"], sections["effects"], sections["scene"]
+    if orbit is None:
+        return
+    primary = orbit["primary"]
+    name, radius = ((primary, body_named(primary).radius) if isinstance(primary, str)
+                    else (primary["name"], primary["radius"]))
+    if orbit["position"] is not None:
+        key, com = "position", math.sqrt(sum(x * x for x in orbit["position"]))
+    elif orbit["circular_radius"] is not None:
+        key, com = "circular_radius", orbit["circular_radius"]
+    else:
+        key, com = "circular_altitude", radius + orbit["circular_altitude"]
+    extent = lattice_extent(sections["structure"])
+    if com - extent <= radius:
+        where, depth = (("the centre of mass is", radius - com) if com <= radius else
+                        ("the lattice reaches", radius - com + extent))
+        raise ScenarioError(file, ("orbit", key), f"expected a start above the surface of "
+                            f"{name} (radius {radius:.6g} m): {where} {depth:.3g}"
+                            f" m below it (COM at {com:.6g} m from its centre, lattice nodes "
+                            f"up to {extent:.3g} m from the COM)")
+    if effects["srp"] is not None and orbit["sun"] == "ephemeris" and primary == "earth":
+        from orbit.sun import SunEphemeris
+
+        try:
+            SunEphemeris(meta["epoch"]).position(np.array([0.0, meta["duration"]]))
+        except EphemerisRangeError as error:
+            raise ScenarioError(file, ("scene", "epoch"), f"expected an epoch whose scene "
+                                f"(duration {meta['duration']:g} s) lies within the Sun's "
+                                f"ephemeris: {error}") from None
 
 
 def derive_effects(effects, orbit, srp_table, drag_table, file):
