@@ -9,6 +9,7 @@ import errno
 import importlib
 import os
 import tempfile
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -95,7 +96,17 @@ def check_output_path(output_path, scene):
                             f"{error.strerror or error}") from None
 
 
-def run_scene(scene, output_path, quiet=False) -> RunResult:
+class WallTimeExceeded(Exception):
+    """The run reached its wall-time limit (``run_scene(max_wall_time=...)``)."""
+
+
+def _step_text(sim):
+    """``", step h s"`` of a generalised-α run (the step it would try next), else ``""``."""
+    h = getattr(getattr(sim, "integrator", None), "h", None)
+    return "" if h is None else f", step {h:.3g} s"
+
+
+def run_scene(scene, output_path, quiet=False, max_wall_time=None) -> RunResult:
     """Run ``scene`` and write its dataset to ``output_path``.
 
     The path is checked first (:func:`check_output_path`).  Physically
@@ -103,7 +114,10 @@ def run_scene(scene, output_path, quiet=False) -> RunResult:
     :class:`OrbitError`) end the run early: the dataset holds every sample
     computed so far and ``complete = "false: <reason>"``.  So does SIGINT
     (Ctrl-C) or SIGTERM, with ``complete = "false: interrupted at t = … s"``
-    (the last sample) and ``RunResult.interrupted`` set.
+    (the last sample) and ``RunResult.interrupted`` set.  ``max_wall_time`` (s, default
+    none) stops a run that computes longer, with ``complete = "false: wall-time limit
+    ..."`` naming the simulated time and step reached; the limit is checked between
+    steps (docs/faults.md#endless-runs).
     """
     check_output_path(output_path, scene)
     recorder = Recorder()
@@ -115,12 +129,17 @@ def run_scene(scene, output_path, quiet=False) -> RunResult:
             for name, array in sim.static_variables().items():
                 recorder.add_static(name, array)
             settings = sim.solver_settings()
+            started = time.perf_counter()
             with progress(scene.duration, quiet) as bar:
                 def on_progress(t):
                     guard.check()
                     bar.update_to(t)
+                    if max_wall_time is not None and \
+                            time.perf_counter() - started > max_wall_time:
+                        raise WallTimeExceeded(f"wall-time limit of {max_wall_time:g} s "
+                                               f"reached at t = {t:.6g} s{_step_text(sim)}")
                 sim.run(recorder, on_progress)
-    except (StructureError, OrbitError) as error:
+    except (StructureError, OrbitError, WallTimeExceeded) as error:
         complete, reason = False, str(error)
     except (Interrupted, KeyboardInterrupt):
         times = recorder.times

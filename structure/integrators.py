@@ -47,7 +47,8 @@ class AlphaSettings:
     correction shrinks by less than ``contraction`` or after ``refresh_after``
     iterations; ``geometric_stiffness`` is the tangent's geometric part (``"axial"``:
     the axial-force term, enough where mass dominates the Newton matrix;
-    ``"consistent"``: the exact derivative).
+    ``"consistent"``: the exact derivative); ``max_steps`` bounds the step attempts
+    (accepted + rejected) of the integrator's life: one more raises :class:`IntegrationFailed`.
     """
 
     rho_inf: float = 0.9
@@ -61,6 +62,7 @@ class AlphaSettings:
     refresh_after: int = 8
     contraction: float = 0.5
     geometric_stiffness: str = "axial"
+    max_steps: float = np.inf
 
     def __post_init__(self):
         if not 0.0 <= self.rho_inf <= 1.0:
@@ -323,6 +325,9 @@ class GeneralizedAlpha:
         start = _time.perf_counter()
         while True:
             h = self._limit(t_end)
+            if self.stats.steps + self.stats.rejected >= self.s.max_steps:
+                raise IntegrationFailed(self.t, f"step limit reached: {self.s.max_steps:.3g} "
+                                        f"step attempts, the last step {h:.3g} s")
             result = self._try_step(h)
             if result is None:
                 self.stats.rejected += 1

@@ -10,6 +10,7 @@ segment ends (the staggered coupling of docs/orbit_coupling.md).
 
 from __future__ import annotations
 
+import dataclasses
 import time as _time
 from typing import Protocol
 
@@ -25,11 +26,62 @@ from structure.reference import METHODS as REFERENCE_METHODS
 from structure.reference import ReferenceIntegrator
 
 from missions.run.build import Structure, alpha_settings, build_structure
+from missions.scenario.limits import MAX_FIXED_STEPS, STEP_RESOLUTION
 
 
 #: Relative distance (of max(1 s, t)) within which the integrator's time counts as
 #: an output time it stopped at.
 STOP_TOLERANCE = 1e-9
+#: Default smallest generalised-α step as a fraction of the shortest axial wave-transit
+#: time of an element at t = 0 (:func:`wave_transit_time`; docs/faults.md#endless-runs).
+MIN_STEP_FRACTION = 1e-3
+#: Most step attempts (accepted + rejected) of a generalised-α run: the bound ``check``
+#: puts on a fixed-step run (:data:`missions.scenario.limits.MAX_FIXED_STEPS`).
+MAX_STEP_ATTEMPTS = MAX_FIXED_STEPS
+#: Wall time (s) between two progress reports inside a segment (:class:`SteppedAlpha`).
+PROGRESS_EVERY = 0.25
+
+
+def wave_transit_time(structure: Structure, t: float = 0.0) -> float:
+    """Shortest time (s) an axial wave takes to cross an element at ``t``:
+    ``min_e L0_e / c_e``, ``c_e = √(E_e A_e L0_e / m_e)`` the bar wave speed with the
+    element's own mass per length (so ``L0/c = √(m L0 / (E A))``, the inverse of the
+    element's axial natural rate ``√(k/m)``, ``k = EA/L0``)."""
+    p = structure.model.sections(t)
+    return float(np.min(np.sqrt(p.mass * p.L0 / (p.E * p.A))))
+
+
+def scene_alpha_settings(scene, structure: Structure):
+    """:func:`missions.run.build.alpha_settings` with the run's bounds: ``min_step``
+    (unless the scene sets it) :data:`MIN_STEP_FRACTION` of :func:`wave_transit_time`,
+    but at least :data:`missions.scenario.limits.STEP_RESOLUTION` of the duration; and
+    ``max_steps`` = :data:`MAX_STEP_ATTEMPTS`."""
+    settings = alpha_settings(scene)
+    if scene.solver["min_step"] is None:
+        floor = STEP_RESOLUTION * scene.duration
+        min_step = max(MIN_STEP_FRACTION * wave_transit_time(structure), floor)
+        settings = dataclasses.replace(settings, min_step=min(min_step, settings.step))
+    return dataclasses.replace(settings, max_steps=MAX_STEP_ATTEMPTS)
+
+
+class SteppedAlpha(GeneralizedAlpha):
+    """:class:`structure.integrators.GeneralizedAlpha` that calls ``on_step(t)`` after
+    accepted steps, at most every :data:`PROGRESS_EVERY` s of wall time: the progress
+    bar, the signal check and a wall-time limit see a segment with many steps
+    (a tiny step between two output times) while it runs."""
+
+    def __init__(self, *args, on_step=lambda t: None, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.on_step = on_step
+        self._reported = _time.perf_counter()
+
+    def step(self, t_end: float):
+        out = super().step(t_end)
+        now = _time.perf_counter()
+        if now - self._reported >= PROGRESS_EVERY:
+            self._reported = now
+            self.on_step(self.t)
+        return out
 
 
 class Environment(Protocol):
@@ -106,7 +158,7 @@ class StructureSimulation:
         self.scene = scene
         self.structure = structure or build_structure(scene)
         self.environment = environment
-        self.settings = alpha_settings(scene)
+        self.settings = scene_alpha_settings(scene, self.structure)
         solver = scene.solver
         if solver["integrator"] in REFERENCE_METHODS:
             self.integrator = ReferenceIntegrator(self.structure.model, solver["integrator"],
@@ -114,7 +166,7 @@ class StructureSimulation:
                                                   state=initial_state,
                                                   breakpoints=self.structure.breakpoints)
         else:
-            self.integrator = GeneralizedAlpha(self.structure.model, self.settings, 0.0,
+            self.integrator = SteppedAlpha(self.structure.model, self.settings, 0.0,
                                                state=initial_state,
                                                breakpoints=self.structure.breakpoints)
         self._started = None
@@ -137,7 +189,8 @@ class StructureSimulation:
         return {"integrator": "generalized-alpha", **common, "rho_inf": s.rho_inf,
                 "adaptive": s.adaptive, "step_s": s.step, "tolerance_m": s.tolerance,
                 "max_step_s": s.max_step if np.isfinite(s.max_step) else None,
-                "newton_tol": s.newton_tol, "geometric_stiffness": s.geometric_stiffness}
+                "newton_tol": s.newton_tol, "geometric_stiffness": s.geometric_stiffness,
+                "min_step_s": s.min_step, "max_steps": s.max_steps}
 
     def statistics(self) -> dict:
         st = self.integrator.stats
@@ -175,6 +228,8 @@ class StructureSimulation:
         """Integrate from 0 to the scene's duration, recording at the output times."""
         self._started = _time.perf_counter()
         ig = self.integrator
+        if isinstance(ig, SteppedAlpha):
+            ig.on_step = on_progress
         s0 = ig.state
         self._record(recorder, 0.0, s0.x, s0.v[:, :3],
                      (ig.kinetic_energy, ig.strain_energy, ig.dissipated), 0)
