@@ -163,3 +163,90 @@ def test_a_fixed_step_run_keeps_its_last_sample(tmp_path):
     assert ds.attrs["complete"] == "true"
     assert ds.sizes["time"] == 301 and ds.time.values[-1] == 30.0
     assert ds.time.diff("time").values == pytest.approx(0.1, rel=1e-9)
+
+
+ADAPTIVE = 'adaptive = true\ntolerance = "1 mm"\nstep = "1 ms"\n'
+FIXED = 'adaptive = false\nstep = "1 ms"\n'
+
+
+def impact_scene(tmp_path, impulse="1000 N s", duration="2 s", interval="0.1 s",
+                 solver=ADAPTIVE):
+    """One inflated silicone cell (8 nodes of 36 g: wall 1030 kg/m3 · 4π (15 cm)² · 1 mm
+    = 0.291 kg, an eighth each) hit on node 0 at t = 0.5 s."""
+    path = tmp_path / "impact.toml"
+    path.write_text(silicone_scene(
+        "impact", duration, (1, 1, 1), initial="inflated", output_interval=interval,
+        rest=f'[[schedule]]\nkind = "impact"\nstart = "0.5 s"\nnode = 0\n'
+             f'impulse = ["{impulse}", 0, 0]\n\n[solver]\n{solver}'))
+    return path
+
+
+def test_a_huge_impulse_stops_at_the_scaled_minimum_step(tmp_path):
+    # 1000 N s on 36 g is Δv = 2.8e4 m/s, 700 × the wall's bar wave speed √(E/ρ) =
+    # √(1.5 MPa / 1030 kg/m3) = 38 m/s.  With the old fixed minimum step (1e-8 s) the step
+    # halved to ~5 µs and the run crawled for minutes with no output; the minimum is now
+    # 1e-3 of the shortest element wave-transit time, and the run stops at the impact.
+    out = tmp_path / "impact.nc"
+    done = missions("run", str(impact_scene(tmp_path)), "-o", str(out), "--quiet")
+    assert done.returncode == 1, done.stderr
+    line = done.stderr.strip()
+    assert "\n" not in line and "Traceback" not in line
+    assert "integration failed after t = 0.5" in line and "minimum step" in line
+    ds = xr.open_dataset(out, decode_times=False)
+    assert ds.attrs["complete"].startswith("false: integration failed after t = 0.5")
+    assert ds.time.values[-1] == pytest.approx(0.5)      # every sample before the impact
+    assert ds.sizes["time"] == 6
+
+
+def run_in_process(path, tmp_path, **kwargs):
+    from missions.api import run_scene
+    from missions.scenario.loading import load_scene
+
+    out = tmp_path / "run.nc"
+    result = run_scene(load_scene(path), out, quiet=True, **kwargs)
+    return result, xr.open_dataset(out, decode_times=False)
+
+
+def test_the_step_budget_stops_with_the_step_and_time_reached(tmp_path, monkeypatch):
+    # 250 fixed 1 ms steps with the budget lowered to 250 attempts: the run stops at
+    # t = 0.25 s (the samples at 0, 0.1 and 0.2 s kept), naming the budget and the step.
+    import missions.run.simulation as simulation
+
+    monkeypatch.setattr(simulation, "MAX_STEP_ATTEMPTS", 250)
+    result, ds = run_in_process(impact_scene(tmp_path, impulse="1 mN s", solver=FIXED),
+                                tmp_path)
+    assert not result.complete
+    assert result.reason == ("integration failed after t = 0.25 s: step limit reached: 250 "
+                             "step attempts, the last step 0.001 s")
+    assert ds.attrs["complete"] == f"false: {result.reason}"
+    assert result.statistics["steps"] == 250
+    assert ds.time.values.tolist() == pytest.approx([0.0, 0.1, 0.2])
+
+
+def test_a_wall_time_limit_stops_between_steps(tmp_path):
+    # A limit of 0 s is passed at the first report: the stop is deterministic.
+    result, ds = run_in_process(impact_scene(tmp_path, impulse="1 mN s"), tmp_path,
+                                max_wall_time=0.0)
+    assert not result.complete
+    assert result.reason.startswith("wall-time limit of 0 s reached at t = ")
+    assert ", step " in result.reason
+    assert ds.attrs["complete"] == f"false: {result.reason}" and ds.sizes["time"] >= 1
+
+
+def test_progress_moves_between_output_times(tmp_path, monkeypatch):
+    # One output time (the end, 1 s) and a fixed 1 ms step: 1000 steps in two segments
+    # (the impact at 0.5 s is a stop).  The progress callback used to be called at the
+    # two stops only; now after the steps too.
+    import missions.run.simulation as simulation
+    from missions.output.dataset import Recorder
+    from missions.scenario.loading import load_scene
+
+    monkeypatch.setattr(simulation, "PROGRESS_EVERY", 0.0)
+    path = impact_scene(tmp_path, impulse="1 mN s", duration="1 s", interval="1 s",
+                        solver=FIXED)
+    sim = simulation.StructureSimulation(load_scene(path))
+    seen = []
+    sim.run(Recorder(), seen.append)
+    assert len(seen) >= 1000 and seen == sorted(seen)
+    assert len([t for t in seen if 0.001 < t < 0.499]) >= 490
+    assert seen[-1] == pytest.approx(1.0)
