@@ -8,6 +8,7 @@ from __future__ import annotations
 import errno
 import importlib
 import os
+import sys
 import tempfile
 import time
 from dataclasses import dataclass
@@ -33,6 +34,9 @@ class RunResult:
     interrupted: bool = False
     #: Rupture events of a run that went on past them: (t in s, [cell ids]) each.
     ruptures: tuple = ()
+    #: Lines about results the dataset holds but the user should know (NaN RSW axes, ...);
+    #: also printed on stderr as ``missions: warning: ...`` and in the ``warnings`` attribute.
+    warnings: tuple = ()
 
 
 #: Studies a scene can run instead of a single time history: ``[analysis] kind`` →
@@ -155,4 +159,17 @@ def run_scene(scene, output_path, quiet=False, max_wall_time=None) -> RunResult:
     if stats:
         settings = {**settings, "statistics": stats}
     recorder.write(output_path, scene, settings, complete=complete, reason=reason)
-    return RunResult(str(output_path), complete, reason, stats, interrupted, ruptures)
+    notes = tuple(sim.warnings()) if hasattr(sim, "warnings") else ()
+    if notes:
+        add_attribute(output_path, "warnings", "; ".join(notes))
+        for line in notes:
+            print(f"missions: warning: {line}", file=sys.stderr)
+    return RunResult(str(output_path), complete, reason, stats, interrupted, ruptures, notes)
+
+
+def add_attribute(path, name, text):
+    """Set the global attribute ``name`` of the netCDF file ``path`` to ``text``."""
+    import netCDF4
+
+    with netCDF4.Dataset(path, "a") as dataset:
+        dataset.setncattr(name, text)

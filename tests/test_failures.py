@@ -250,3 +250,54 @@ def test_progress_moves_between_output_times(tmp_path, monkeypatch):
     assert len(seen) >= 1000 and seen == sorted(seen)
     assert len([t for t in seen if 0.001 < t < 0.499]) >= 490
     assert seen[-1] == pytest.approx(1.0)
+
+
+def radial_fall(tmp_path, duration):
+    """The leo_single_cell cell (12 cm Mylar, 0.24 m cube) let go at rest 100 km above the
+    Earth's equatorial radius: a purely radial trajectory, sampled every 10 s."""
+    from missions.scenario.files import builtin_path
+
+    text = builtin_path("leo_single_cell").read_text()
+    text = text.replace('circular_radius = "6771 km"',
+                        'position = ["6478.137 km", 0, 0]\nvelocity = [0, 0, 0]')
+    text = text.replace('duration = "5544.86 s"', f'duration = "{duration}"')
+    text = text.replace('output_interval = "60 s"', 'output_interval = "10 s"')
+    path = tmp_path / "fall.toml"
+    path.write_text(text)
+    return path
+
+
+def test_a_radial_trajectory_warns_that_its_rsw_variables_are_nan(tmp_path):
+    # r ∥ v: the RSW axes (R = r/|r|, W ∥ r × v) are undefined, and com_deviation and
+    # attitude_rsw_angles were all NaN without a word.
+    out = tmp_path / "fall.nc"
+    done = missions("run", str(radial_fall(tmp_path, "60 s")), "-o", str(out), "--quiet")
+    assert done.returncode == 0, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("missions: warning: the RSW axes are "
+                                                   "undefined")
+    assert "7 sample(s), the first at t = 0 s" in lines[0]
+    ds = xr.open_dataset(out, decode_times=False)
+    assert ds.attrs["complete"] == "true"
+    assert "com_deviation and attitude_rsw_angles are NaN" in ds.attrs["warnings"]
+    assert ds.com_deviation.isnull().all() and ds.attitude_rsw_angles.isnull().all()
+
+
+def test_a_run_that_fails_mid_way_keeps_every_sample_before_the_fault(tmp_path):
+    # The same fall hits the surface.  Radial Kepler fall time from r0 = 6478.137 km to
+    # R = 6378.137 km (μ = 3.986004418e14 m³/s², WGS-84): t = √(r0³/2μ)·(√(x(1-x)) +
+    # arccos √x), x = R/r0, = 144.8 s; the lowest node is 0.12 m below the COM (negligible).
+    import math
+
+    mu, r0, radius = 3.986004418e14, 6478137.0, 6378137.0
+    x = radius / r0
+    t_fall = math.sqrt(r0 ** 3 / (2 * mu)) * (math.sqrt(x * (1 - x)) + math.acos(math.sqrt(x)))
+    out = tmp_path / "fall.nc"
+    done = missions("run", str(radial_fall(tmp_path, "300 s")), "-o", str(out), "--quiet")
+    assert done.returncode == 1, done.stderr
+    assert "Traceback" not in done.stderr
+    ds = xr.open_dataset(out, decode_times=False)
+    assert ds.attrs["complete"].startswith("false: node ")
+    hit = float(ds.attrs["complete"].split("t ≈ ")[1].split(" s")[0])
+    assert hit == pytest.approx(t_fall, abs=1.0)          # linear in the 10 s coupling step
+    assert ds.time.values.tolist() == pytest.approx([10.0 * k for k in range(16)])

@@ -121,6 +121,8 @@ class OrbitCoupling:
         self.evaluations = {"gravity_gradient": 0, "srp": 0, "drag": 0}
         self.time_s = {"propagation": 0.0, "loads": 0.0, "exchange": 0.0}
         self._masses_at = (None, None)
+        #: sample times (s) whose RSW axes are undefined (r ∥ v, :func:`_rsw`): NaN RSW variables
+        self.rsw_undefined = []
         #: whether the coupling puts relative loads on the nodes (gravity gradient, SRP, drag)
         self.has_loads = bool(self.gradient or self.srp is not None or self.drag is not None)
         self.begin_segment(0.0, state0)
@@ -193,6 +195,8 @@ class OrbitCoupling:
                "com_deviation": _rsw(r_ref, v_ref) @ (R - r_ref),
                "attitude_quaternion": q,
                "attitude_rsw_angles": rsw_angles(quaternion_to_matrix(q), _rsw(R, V))}
+        if np.isnan(out["com_deviation"]).any() or np.isnan(out["attitude_rsw_angles"]).any():
+            self.rsw_undefined.append(t)
         if self.srp is not None or self.drag is not None:
             r_sun = None if self.sun is None else self.sun.position(t)
             rho = None if self.atmosphere is None else float(self.atmosphere.density_at(t, R))

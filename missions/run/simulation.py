@@ -198,6 +198,17 @@ class StructureSimulation:
                 "newton_iterations": st.newton_iterations, "factorizations": st.factorizations,
                 "force_evaluations": st.force_evaluations}
 
+    def warnings(self) -> list:
+        """Lines the user should read although the run went through: RSW variables
+        that are NaN because the RSW axes are undefined (position ∥ velocity, a radial
+        trajectory; the environment's ``rsw_undefined`` sample times)."""
+        times = getattr(self.environment, "rsw_undefined", ())
+        if not times:
+            return []
+        return [f"the RSW axes are undefined (position parallel to velocity: a radial "
+                f"trajectory) at {len(times)} sample(s), the first at t = {times[0]:g} s; "
+                f"com_deviation and attitude_rsw_angles are NaN there"]
+
     def _record(self, recorder, t, x, v, energies, iterations):
         cells = self.structure.cells.cell_state(t)
         values = dict(node_position=x, node_velocity=v,
