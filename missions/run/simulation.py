@@ -120,7 +120,8 @@ class Simulation(Protocol):
         """Counts and timings of the run (steps, iterations, ...)."""
 
     def run(self, recorder, on_progress) -> None:
-        """Run to the end, recording samples; ``on_progress(t)`` after each stop."""
+        """Run to the end, recording samples; ``on_progress(t)`` after each stop (and,
+        for generalised-α, between steps: :class:`SteppedAlpha`)."""
 
 
 def static_structure_variables(structure: Structure) -> dict:

@@ -306,7 +306,8 @@ def check_start(sections, file):
         except EphemerisRangeError as error:
             raise ScenarioError(file, ("scene", "epoch"), f"expected an epoch whose scene "
                                 f"(duration {meta['duration']:g} s) lies within the Sun's "
-                                f"ephemeris: {error}") from None
+                                f"ephemeris, interpolated between its hourly nodes: {error}"
+                                ) from None
 
 
 def derive_effects(effects, orbit, srp_table, drag_table, file):
