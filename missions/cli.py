@@ -1,7 +1,8 @@
 """The ``missions`` command line (README.md).
 
 ``missions list | show NAME | check FILE | doctor | run NAME|FILE [-o PATH]
-[--set KEY=VALUE]... [--quiet] | report RUN.nc... | sweep NAME --over KEY=V1|V2 |
+[--set KEY=VALUE]... [--quiet] | report RUN.nc... [-o X.html|X.md] |
+export RUN.nc --vtk DIR | sweep NAME --over KEY=V1|V2 |
 accuracy NAME|FILE [-o TABLE.csv] [--set KEY=VALUE]... [--duration TIME] [--quick]
 [--budget SECONDS]``.
 
@@ -118,7 +119,17 @@ def _cmd_report(args):
 
     try:
         return report(args)
-    except OSError as error:
+    except (OSError, ValueError) as error:
+        _error(str(error))
+        return EXIT_BAD_INPUT
+
+
+def _cmd_export(args):
+    from missions.output.export import main as export
+
+    try:
+        return export(args)
+    except (OSError, ValueError) as error:
         _error(str(error))
         return EXIT_BAD_INPUT
 
@@ -256,18 +267,42 @@ def _parser():
     sub.set_defaults(handler=_cmd_accuracy)
 
     sub = commands.add_parser("report", help="orbit-attitude comparison report of datasets")
-    sub.add_argument("datasets", nargs="+", metavar="RUN.nc")
-    sub.add_argument("-o", "--output", metavar="PATH", help="write the report (Markdown) here")
+    sub.add_argument("datasets", nargs="+", metavar="RUN.nc",
+                     help="run datasets, and missions accuracy tables (.csv) to include")
+    sub.add_argument("-o", "--output", metavar="PATH",
+                     help="write the report here: X.html (self-contained, with figures) or X.md "
+                          "(tables); without -o the Markdown goes to standard output")
     sub.set_defaults(handler=_cmd_report)
+
+    sub = commands.add_parser("export", help="write a dataset as ParaView (VTK) time series")
+    sub.add_argument("dataset", metavar="RUN.nc")
+    sub.add_argument("--vtk", required=True, metavar="DIR",
+                     help="directory of the .pvd series and their .vtu files")
+    sub.add_argument("--stride", type=int, default=1, metavar="N",
+                     help="every N-th time sample (default 1: all)")
+    sub.set_defaults(handler=_cmd_export)
 
     sub = commands.add_parser("sweep", help="run a scene over combinations of field values")
     sub.add_argument("scene", metavar="NAME|FILE")
-    sub.add_argument("--over", action="append", required=True, metavar="KEY=V1|V2|...",
+    sub.add_argument("--over", action="append", default=[], metavar="KEY=V1|V2|...",
                      help='values of one field, e.g. --over "solver.tolerance=1 mm|0.1 mm" '
                           '(repeatable: the runs cover every combination)')
+    sub.add_argument("--samples", type=int, metavar="N",
+                     help="Monte Carlo samples per combination, each with its own seed")
+    sub.add_argument("--seed", type=int, default=0, metavar="S",
+                     help="seed from which the samples' seeds are spawned (default 0)")
+    sub.add_argument("--random", action="append", default=[], metavar="FIELD=VALUE",
+                     help='a random field of the samples: attitude_error="1 deg" (normal '
+                          'rotation-vector components), srp_spread=0.05 (relative normal '
+                          'spread of the SRP pressure), broken_cells=2 (cells drawn broken)')
+    sub.add_argument("--workers", type=int, metavar="N",
+                     help="worker processes of the local pool or LocalCluster (default one per core)")
+    sub.add_argument("--scheduler", metavar="ADDRESS|local",
+                     help="run on a Dask cluster: a scheduler address (tcp://host:8786), or "
+                          "local for a LocalCluster (needs the dask extra)")
     sub.add_argument("-o", "--output", metavar="DIR", help="directory of the datasets (default sweep/)")
     add_overrides(sub)
-    sub.add_argument("--quiet", action="store_true", help="no progress bar")
+    sub.add_argument("--quiet", action="store_true", help="no line per finished run")
     sub.set_defaults(handler=_cmd_sweep)
     return parser
 

@@ -22,7 +22,8 @@ from pathlib import Path
 import numpy as np
 
 from missions import __version__
-from missions.output.variables import COMPONENT_LABELS, variable
+from missions.output.variables import (COMPONENT_LABELS, INDEX_DIMS, KEYWORDS, TIME_SCALE,
+                                       coverage_content_type, frame_descriptions, variable)
 
 SOURCE = f"cellular-inflatables {__version__}"
 
@@ -152,11 +153,25 @@ class Recorder:
         coords = {"time": self._variable("time", self.times)}
         coords["time"].attrs.update(units=time_units(scene.epoch), calendar="proleptic_gregorian",
                                     axis="T")
+        coords["elapsed_time"] = self._variable("elapsed_time", self.times)
         for dim, labels in COMPONENT_LABELS.items():
             if dim in dims:
                 coords[dim] = self._variable(dim, np.array(labels, dtype=object))
+        sizes = {d: n for v in data_vars.values() for d, n in zip(v.dims, v.shape)}
+        for dim in INDEX_DIMS:
+            if dim in sizes:
+                coords[dim] = self._variable(dim, np.arange(sizes[dim], dtype=np.int32))
+        if "cell_index" in data_vars:
+            coords["cell_index"] = data_vars.pop("cell_index")
         dataset = xr.Dataset(data_vars, coords=coords)
         dataset.attrs = self._attributes(scene, settings, complete, reason)
+        frames = {v.attrs["frame"] for v in dataset.variables.values() if "frame" in v.attrs}
+        primary = None if scene.orbit is None else scene.orbit["primary"]
+        primary = primary if isinstance(primary, str) or primary is None else primary["name"]
+        for name, text in frame_descriptions(primary).items():
+            if name in frames:
+                dataset.attrs[f"frame_{name}"] = text
+        dataset.attrs["time_scale"] = TIME_SCALE
         return dataset
 
     @staticmethod
@@ -188,6 +203,7 @@ class Recorder:
             "history": f"{created} {SOURCE}: run of scene {scene.name!r}"
                        + ("" if complete else f" (incomplete: {reason})"),
             "source": SOURCE,
+            "keywords": KEYWORDS,
             "date_created": created,
             "scene_name": scene.name,
             "scene_epoch": scene.epoch,
@@ -205,22 +221,65 @@ class Recorder:
         return attrs
 
     def write(self, path, scene, settings=None, complete=True, reason=None):
-        """Write the dataset to ``path`` (netCDF4, via a temporary file and a rename,
-        so ``path`` is never left half-written). Returns the path."""
-        dataset = self.to_dataset(scene, settings, complete, reason)
-        path = Path(path)
-        encoding = {}
-        for name, var in dataset.variables.items():
-            if name in dataset.dims or var.dtype == object:
-                encoding[name] = {"_FillValue": None}
-            else:
-                encoding[name] = {"zlib": True, "complevel": 4}
-        encoding["time"]["dtype"] = "float64"
-        temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-        try:
-            dataset.to_netcdf(temporary, engine="netcdf4", encoding=encoding)
-            os.replace(temporary, path)
-        finally:
-            if temporary.exists():
-                temporary.unlink()
-        return path
+        """Write the dataset to ``path`` (:func:`write_dataset`). Returns the path."""
+        return write_dataset(self.to_dataset(scene, settings, complete, reason), path)
+
+
+def write_dataset(dataset, path):
+    """Write a run (or sweep) dataset to ``path`` as netCDF4, via a temporary file and
+    a rename, so ``path`` is never left half-written: component labels as CF label
+    variables (:func:`label_variables`), strings as character arrays, ACDD
+    ``coverage_content_type`` on every variable, numeric data compressed. Returns the path."""
+    dataset = label_variables(dataset.copy())      # new attrs: the caller's are left alone
+    for name, var in dataset.variables.items():
+        var.attrs["coverage_content_type"] = coverage_content_type(
+            name, is_coordinate=name in dataset.coords)
+    # the time values count SI seconds: no leap second is inserted (CF-1.11 section 4.4.3)
+    dataset["time"].attrs["units_metadata"] = "leap_seconds: none"
+    path = Path(path)
+    encoding = {}
+    for name, var in dataset.variables.items():
+        if var.dtype == object:       # strings as CF character arrays
+            encoding[name] = {"_FillValue": None, "dtype": "S1"}
+        elif name in dataset.dims:
+            encoding[name] = {"_FillValue": None}
+        else:
+            encoding[name] = {"zlib": True, "complevel": 4}
+    encoding["time"]["dtype"] = "float64"
+    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        dataset.to_netcdf(temporary, engine="netcdf4", encoding=encoding)
+        os.replace(temporary, path)
+    finally:
+        if temporary.exists():
+            temporary.unlink()
+    return path
+
+
+def label_variables(dataset):
+    """``dataset`` with the string index coordinates of the component dimensions
+    (``xyz``, ``rsw``, ``quat``, ``ijk``) replaced by CF string-valued label
+    variables ``xyz_label`` etc. (CF-1.11 section 6.1.1: an auxiliary coordinate
+    variable of character type, named in each data variable's ``coordinates``).
+    A netCDF coordinate variable named like its dimension must be numeric in CF,
+    and checkers fail on string ones. :func:`restore_labels` undoes this."""
+    for dim in COMPONENT_LABELS:
+        if dim in dataset.coords and dataset[dim].dtype == object:
+            label = Recorder._variable(f"{dim}_label", dataset[dim].values)
+            dataset = dataset.drop_vars(dim).assign_coords({f"{dim}_label": label})
+    return dataset
+
+
+def restore_labels(dataset):
+    """The component labels of a written dataset back as index coordinates, so
+    that ``ds.node_position.sel(xyz="z")`` works (the inverse of
+    :func:`label_variables`; datasets written before the label variables pass
+    through unchanged)."""
+    for dim in COMPONENT_LABELS:
+        name = f"{dim}_label"
+        if name in dataset.variables:
+            labels = np.asarray(dataset[name].values).astype(str).astype(object)
+            attrs = {**dataset[name].attrs}
+            attrs.pop("coordinates", None)
+            dataset = dataset.drop_vars(name).assign_coords({dim: (dim, labels, attrs)})
+    return dataset
