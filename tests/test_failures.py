@@ -301,3 +301,13 @@ def test_a_run_that_fails_mid_way_keeps_every_sample_before_the_fault(tmp_path):
     hit = float(ds.attrs["complete"].split("t ≈ ")[1].split(" s")[0])
     assert hit == pytest.approx(t_fall, abs=1.0)          # linear in the 10 s coupling step
     assert ds.time.values.tolist() == pytest.approx([10.0 * k for k in range(16)])
+
+
+def test_the_in_memory_run_carries_the_rsw_warning(tmp_path, capsys):
+    # missions.run() returns the dataset without writing it: the attribute is set there too.
+    import missions.api
+
+    ds = missions.api.run(radial_fall(tmp_path, "20 s"))
+    assert ds.attrs["complete"] == "true"
+    assert "3 sample(s), the first at t = 0 s" in ds.attrs["warnings"]
+    assert capsys.readouterr().err.startswith("missions: warning: the RSW axes are undefined")
