@@ -12,7 +12,9 @@ from __future__ import annotations
 import errno
 import importlib
 import os
+import sys
 import tempfile
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -36,6 +38,9 @@ class RunResult:
     interrupted: bool = False
     #: Rupture events of a run that went on past them: (t in s, [cell ids]) each.
     ruptures: tuple = ()
+    #: Lines about results the dataset holds but the user should know (NaN RSW axes, ...);
+    #: also printed on stderr as ``missions: warning: ...`` and in the ``warnings`` attribute.
+    warnings: tuple = ()
 
 
 #: Studies a scene can run instead of a single time history: ``[analysis] kind`` →
@@ -111,16 +116,31 @@ class RunOutcome:
     statistics: dict | None
     interrupted: bool = False
     ruptures: tuple = ()
+    warnings: tuple = ()
 
 
-def record_scene(scene, quiet=True) -> RunOutcome:
+class WallTimeExceeded(Exception):
+    """The run reached its wall-time limit (``max_wall_time``)."""
+
+
+def _step_text(sim):
+    """``", step h s"`` of a generalised-α run (the step it would try next), else ``""``."""
+    h = getattr(getattr(sim, "integrator", None), "h", None)
+    return "" if h is None else f", step {h:.3g} s"
+
+
+def record_scene(scene, quiet=True, max_wall_time=None) -> RunOutcome:
     """Run ``scene`` into a :class:`Recorder` without writing anything.
 
     Physically impossible requests and failed steps (:class:`StructureError`,
     :class:`OrbitError`) end the run early: the recorder holds every sample
     computed so far and ``complete`` is ``False`` with the ``reason``.  So does
     SIGINT (Ctrl-C) or SIGTERM, with ``reason = "interrupted at t = … s"`` (the
-    last sample) and ``interrupted`` set.
+    last sample) and ``interrupted`` set.  ``max_wall_time`` (s, default none) stops a
+    run that computes longer, with ``reason = "wall-time limit ..."`` naming the
+    simulated time and step reached; the limit is checked between steps
+    (docs/faults.md#endless-runs).  Warnings (:attr:`RunOutcome.warnings`, e.g. NaN
+    RSW variables) are printed on stderr as ``missions: warning: ...``.
     """
     recorder = Recorder()
     settings, sim = {}, None
@@ -131,12 +151,17 @@ def record_scene(scene, quiet=True) -> RunOutcome:
             for name, array in sim.static_variables().items():
                 recorder.add_static(name, array)
             settings = sim.solver_settings()
+            started = time.perf_counter()
             with progress(scene.duration, quiet) as bar:
                 def on_progress(t):
                     guard.check()
                     bar.update_to(t)
+                    if max_wall_time is not None and \
+                            time.perf_counter() - started > max_wall_time:
+                        raise WallTimeExceeded(f"wall-time limit of {max_wall_time:g} s "
+                                               f"reached at t = {t:.6g} s{_step_text(sim)}")
                 sim.run(recorder, on_progress)
-    except (StructureError, OrbitError) as error:
+    except (StructureError, OrbitError, WallTimeExceeded) as error:
         complete, reason = False, str(error)
     except (Interrupted, KeyboardInterrupt):
         times = recorder.times
@@ -151,19 +176,33 @@ def record_scene(scene, quiet=True) -> RunOutcome:
         ruptures = tuple(structure.cells.ruptures)
     if stats:
         settings = {**settings, "statistics": stats}
-    return RunOutcome(recorder, settings, complete, reason, stats, interrupted, ruptures)
+    notes = tuple(sim.warnings()) if hasattr(sim, "warnings") else ()
+    for line in notes:
+        print(f"missions: warning: {line}", file=sys.stderr)
+    return RunOutcome(recorder, settings, complete, reason, stats, interrupted, ruptures, notes)
 
 
-def run_scene(scene, output_path, quiet=False) -> RunResult:
+def write_outcome(outcome, path, scene):
+    """Write ``outcome``'s dataset to ``path``; its warnings go in the ``warnings``
+    attribute (set in the written file: the recorder writes a fixed set)."""
+    outcome.recorder.write(path, scene, outcome.settings, complete=outcome.complete,
+                           reason=outcome.reason)
+    if outcome.warnings:
+        import netCDF4
+
+        with netCDF4.Dataset(path, "a") as dataset:
+            dataset.setncattr("warnings", "; ".join(outcome.warnings))
+
+
+def run_scene(scene, output_path, quiet=False, max_wall_time=None) -> RunResult:
     """Run ``scene`` (:func:`record_scene`) and write its dataset to ``output_path``,
     complete or marked ``complete = "false: <reason>"``.  The path is checked
     before anything is computed (:func:`check_output_path`)."""
     check_output_path(output_path, scene)
-    outcome = record_scene(scene, quiet)
-    outcome.recorder.write(output_path, scene, outcome.settings, complete=outcome.complete,
-                           reason=outcome.reason)
+    outcome = record_scene(scene, quiet, max_wall_time)
+    write_outcome(outcome, output_path, scene)
     return RunResult(str(output_path), outcome.complete, outcome.reason, outcome.statistics,
-                     outcome.interrupted, outcome.ruptures)
+                     outcome.interrupted, outcome.ruptures, outcome.warnings)
 
 
 def load_scene(scene, overrides=()):
@@ -202,10 +241,12 @@ def run(scene, *, overrides=(), output=None, progress=False):
         check_output_path(output, scene)
     outcome = record_scene(scene, quiet=not progress)
     if output is not None:
-        outcome.recorder.write(output, scene, outcome.settings, complete=outcome.complete,
-                               reason=outcome.reason)
-    return outcome.recorder.to_dataset(scene, outcome.settings, complete=outcome.complete,
-                                       reason=outcome.reason)
+        write_outcome(outcome, output, scene)
+    dataset = outcome.recorder.to_dataset(scene, outcome.settings, complete=outcome.complete,
+                                          reason=outcome.reason)
+    if outcome.warnings:
+        dataset.attrs["warnings"] = "; ".join(outcome.warnings)
+    return dataset
 
 
 def open_run(path):

@@ -54,7 +54,8 @@ class AlphaSettings:
     iterations; ``geometric_stiffness`` is the tangent's geometric part (``"axial"``:
     the axial-force term, enough where mass dominates the Newton matrix;
     ``"consistent"``: the exact derivative); ``linear_solver`` one of
-    :data:`structure.factorization.SOLVERS`.
+    :data:`structure.factorization.SOLVERS`; ``max_steps`` bounds the step attempts
+    (accepted + rejected) of the integrator's life: one more raises :class:`IntegrationFailed`.
     """
 
     rho_inf: float = 0.9
@@ -69,6 +70,7 @@ class AlphaSettings:
     contraction: float = 0.5
     geometric_stiffness: str = "axial"
     linear_solver: str = DEFAULT_SOLVER
+    max_steps: float = np.inf
 
     def __post_init__(self):
         if self.linear_solver not in SOLVERS:
@@ -350,6 +352,9 @@ class GeneralizedAlpha:
         start = _time.perf_counter()
         while True:
             h = self._limit(t_end)
+            if self.stats.steps + self.stats.rejected >= self.s.max_steps:
+                raise IntegrationFailed(self.t, f"step limit reached: {self.s.max_steps:.3g} "
+                                        f"step attempts, the last step {h:.3g} s")
             result = self._try_step(h)
             if result is None:
                 self.stats.rejected += 1

@@ -63,10 +63,16 @@ def test_an_overdrawn_tank_is_refused_before_the_run(tmp_path):
     path = scenario(tmp_path, structure_extra='tank_mass = "1 ug"',
                     schedule_extra='\n[[schedule]]\nkind = "pump"\nfrom = "tank"\nto = "cells"\n'
                                    'start = "2 s"\nduration = "1 s"\namount = 0.5')
+    # It used to compute the inflation and stop at t = 2 s with exit 1 (issue 10): the
+    # tank's budget is known before the run, so check and run refuse it with exit 2.
     out = tmp_path / "tank.nc"
-    done = missions("run", str(path), "-o", str(out), "--quiet")
-    assert done.returncode == 1 and "tank" in done.stderr.lower()
-    assert xr.open_dataset(out, decode_times=False).attrs["complete"].startswith("false")
+    for command in (("check", str(path)), ("run", str(path), "-o", str(out), "--quiet")):
+        done = missions(*command)
+        assert done.returncode == 2, done.stderr
+        line = done.stderr.strip()
+        assert "\n" not in line and str(path) in line and "schedule[1].amount" in line
+        assert "structure.tank_mass = 1e-09 kg" in line
+    assert not out.exists()
 
 
 def test_a_bad_field_names_file_field_and_expectation(tmp_path):
@@ -157,3 +163,151 @@ def test_a_fixed_step_run_keeps_its_last_sample(tmp_path):
     assert ds.attrs["complete"] == "true"
     assert ds.sizes["time"] == 301 and ds.time.values[-1] == 30.0
     assert ds.time.diff("time").values == pytest.approx(0.1, rel=1e-9)
+
+
+ADAPTIVE = 'adaptive = true\ntolerance = "1 mm"\nstep = "1 ms"\n'
+FIXED = 'adaptive = false\nstep = "1 ms"\n'
+
+
+def impact_scene(tmp_path, impulse="1000 N s", duration="2 s", interval="0.1 s",
+                 solver=ADAPTIVE):
+    """One inflated silicone cell (8 nodes of 36 g: wall 1030 kg/m3 · 4π (15 cm)² · 1 mm
+    = 0.291 kg, an eighth each) hit on node 0 at t = 0.5 s."""
+    path = tmp_path / "impact.toml"
+    path.write_text(silicone_scene(
+        "impact", duration, (1, 1, 1), initial="inflated", output_interval=interval,
+        rest=f'[[schedule]]\nkind = "impact"\nstart = "0.5 s"\nnode = 0\n'
+             f'impulse = ["{impulse}", 0, 0]\n\n[solver]\n{solver}'))
+    return path
+
+
+def test_a_huge_impulse_stops_at_the_scaled_minimum_step(tmp_path):
+    # 1000 N s on 36 g is Δv = 2.8e4 m/s, 700 × the wall's bar wave speed √(E/ρ) =
+    # √(1.5 MPa / 1030 kg/m3) = 38 m/s.  With the old fixed minimum step (1e-8 s) the step
+    # halved to ~5 µs and the run crawled for minutes with no output; the minimum is now
+    # 1e-3 of the shortest element wave-transit time, and the run stops at the impact.
+    out = tmp_path / "impact.nc"
+    done = missions("run", str(impact_scene(tmp_path)), "-o", str(out), "--quiet")
+    assert done.returncode == 1, done.stderr
+    line = done.stderr.strip()
+    assert "\n" not in line and "Traceback" not in line
+    assert "integration failed after t = 0.5" in line and "minimum step" in line
+    ds = xr.open_dataset(out, decode_times=False)
+    assert ds.attrs["complete"].startswith("false: integration failed after t = 0.5")
+    assert ds.time.values[-1] == pytest.approx(0.5)      # every sample before the impact
+    assert ds.sizes["time"] == 6
+
+
+def run_in_process(path, tmp_path, **kwargs):
+    from missions.api import run_scene
+    from missions.scenario.loading import load_scene
+
+    out = tmp_path / "run.nc"
+    result = run_scene(load_scene(path), out, quiet=True, **kwargs)
+    return result, xr.open_dataset(out, decode_times=False)
+
+
+def test_the_step_budget_stops_with_the_step_and_time_reached(tmp_path, monkeypatch):
+    # 250 fixed 1 ms steps with the budget lowered to 250 attempts: the run stops at
+    # t = 0.25 s (the samples at 0, 0.1 and 0.2 s kept), naming the budget and the step.
+    import missions.run.simulation as simulation
+
+    monkeypatch.setattr(simulation, "MAX_STEP_ATTEMPTS", 250)
+    result, ds = run_in_process(impact_scene(tmp_path, impulse="1 mN s", solver=FIXED),
+                                tmp_path)
+    assert not result.complete
+    assert result.reason == ("integration failed after t = 0.25 s: step limit reached: 250 "
+                             "step attempts, the last step 0.001 s")
+    assert ds.attrs["complete"] == f"false: {result.reason}"
+    assert result.statistics["steps"] == 250
+    assert ds.time.values.tolist() == pytest.approx([0.0, 0.1, 0.2])
+
+
+def test_a_wall_time_limit_stops_between_steps(tmp_path):
+    # A limit of 0 s is passed at the first report: the stop is deterministic.
+    result, ds = run_in_process(impact_scene(tmp_path, impulse="1 mN s"), tmp_path,
+                                max_wall_time=0.0)
+    assert not result.complete
+    assert result.reason.startswith("wall-time limit of 0 s reached at t = ")
+    assert ", step " in result.reason
+    assert ds.attrs["complete"] == f"false: {result.reason}" and ds.sizes["time"] >= 1
+
+
+def test_progress_moves_between_output_times(tmp_path, monkeypatch):
+    # One output time (the end, 1 s) and a fixed 1 ms step: 1000 steps in two segments
+    # (the impact at 0.5 s is a stop).  The progress callback used to be called at the
+    # two stops only; now after the steps too.
+    import missions.run.simulation as simulation
+    from missions.output.dataset import Recorder
+    from missions.scenario.loading import load_scene
+
+    monkeypatch.setattr(simulation, "PROGRESS_EVERY", 0.0)
+    path = impact_scene(tmp_path, impulse="1 mN s", duration="1 s", interval="1 s",
+                        solver=FIXED)
+    sim = simulation.StructureSimulation(load_scene(path))
+    seen = []
+    sim.run(Recorder(), seen.append)
+    assert len(seen) >= 1000 and seen == sorted(seen)
+    assert len([t for t in seen if 0.001 < t < 0.499]) >= 490
+    assert seen[-1] == pytest.approx(1.0)
+
+
+def radial_fall(tmp_path, duration):
+    """The leo_single_cell cell (12 cm Mylar, 0.24 m cube) let go at rest 100 km above the
+    Earth's equatorial radius: a purely radial trajectory, sampled every 10 s."""
+    from missions.scenario.files import builtin_path
+
+    text = builtin_path("leo_single_cell").read_text()
+    text = text.replace('circular_radius = "6771 km"',
+                        'position = ["6478.137 km", 0, 0]\nvelocity = [0, 0, 0]')
+    text = text.replace('duration = "5544.86 s"', f'duration = "{duration}"')
+    text = text.replace('output_interval = "60 s"', 'output_interval = "10 s"')
+    path = tmp_path / "fall.toml"
+    path.write_text(text)
+    return path
+
+
+def test_a_radial_trajectory_warns_that_its_rsw_variables_are_nan(tmp_path):
+    # r ∥ v: the RSW axes (R = r/|r|, W ∥ r × v) are undefined, and com_deviation and
+    # attitude_rsw_angles were all NaN without a word.
+    out = tmp_path / "fall.nc"
+    done = missions("run", str(radial_fall(tmp_path, "60 s")), "-o", str(out), "--quiet")
+    assert done.returncode == 0, done.stderr
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("missions: warning: the RSW axes are "
+                                                   "undefined")
+    assert "7 sample(s), the first at t = 0 s" in lines[0]
+    ds = xr.open_dataset(out, decode_times=False)
+    assert ds.attrs["complete"] == "true"
+    assert "com_deviation and attitude_rsw_angles are NaN" in ds.attrs["warnings"]
+    assert ds.com_deviation.isnull().all() and ds.attitude_rsw_angles.isnull().all()
+
+
+def test_a_run_that_fails_mid_way_keeps_every_sample_before_the_fault(tmp_path):
+    # The same fall hits the surface.  Radial Kepler fall time from r0 = 6478.137 km to
+    # R = 6378.137 km (μ = 3.986004418e14 m³/s², WGS-84): t = √(r0³/2μ)·(√(x(1-x)) +
+    # arccos √x), x = R/r0, = 144.8 s; the lowest node is 0.12 m below the COM (negligible).
+    import math
+
+    mu, r0, radius = 3.986004418e14, 6478137.0, 6378137.0
+    x = radius / r0
+    t_fall = math.sqrt(r0 ** 3 / (2 * mu)) * (math.sqrt(x * (1 - x)) + math.acos(math.sqrt(x)))
+    out = tmp_path / "fall.nc"
+    done = missions("run", str(radial_fall(tmp_path, "300 s")), "-o", str(out), "--quiet")
+    assert done.returncode == 1, done.stderr
+    assert "Traceback" not in done.stderr
+    ds = xr.open_dataset(out, decode_times=False)
+    assert ds.attrs["complete"].startswith("false: node ")
+    hit = float(ds.attrs["complete"].split("t ≈ ")[1].split(" s")[0])
+    assert hit == pytest.approx(t_fall, abs=1.0)          # linear in the 10 s coupling step
+    assert ds.time.values.tolist() == pytest.approx([10.0 * k for k in range(16)])
+
+
+def test_the_in_memory_run_carries_the_rsw_warning(tmp_path, capsys):
+    # missions.run() returns the dataset without writing it: the attribute is set there too.
+    import missions.api
+
+    ds = missions.api.run(radial_fall(tmp_path, "20 s"))
+    assert ds.attrs["complete"] == "true"
+    assert "3 sample(s), the first at t = 0 s" in ds.attrs["warnings"]
+    assert capsys.readouterr().err.startswith("missions: warning: the RSW axes are undefined")

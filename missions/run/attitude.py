@@ -30,6 +30,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from orbit.errors import InvalidInput
+from orbit.frames import rsw_basis
 from structure.rotations import best_fit_quaternion  # noqa: F401  (the attitude itself)
 
 
@@ -47,3 +49,12 @@ def rsw_angles(Q_body_to_orbit, rsw_from_orbit) -> np.ndarray:
     theta = np.arcsin(np.clip(-C[2, 0], -1.0, 1.0))
     phi = np.arctan2(C[2, 1], C[2, 2])
     return np.array([phi, theta, psi])
+
+
+def rsw_rows(r, v) -> np.ndarray:
+    """RSW rows (3, 3) of the state (r, v) (:func:`orbit.frames.rsw_basis`); NaN where the
+    frame is undefined (r ∥ v: a radial fall), so the RSW variables of such samples are NaN."""
+    try:
+        return rsw_basis(r, v)
+    except InvalidInput:
+        return np.full((3, 3), np.nan)

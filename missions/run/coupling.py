@@ -42,7 +42,6 @@ import numpy as np
 import scipy.sparse as sp
 
 from orbit.errors import InvalidInput, OrbitError
-from orbit.frames import rsw_basis
 from orbit.gravity import (j2_acceleration, point_mass_acceleration, point_mass_jerk,
                            relative_gravity_loads)
 from orbit.propagator import ComPropagator, PiecewiseLinearAcceleration
@@ -51,7 +50,7 @@ from orbit.surface import drag_surface_forces, srp_surface_forces
 from structure.faces import face_geometry
 from structure.rotations import quaternion_to_matrix
 
-from missions.run.attitude import best_fit_quaternion, rsw_angles
+from missions.run.attitude import best_fit_quaternion, rsw_angles, rsw_rows
 from missions.run.build import build_structure
 from missions.run.com_schemes import (COUPLING_SCHEMES, DEFAULT_COUPLING_SCHEME,
                                       DEFAULT_LOAD_UPDATES, LOAD_UPDATES,
@@ -123,6 +122,8 @@ class OrbitCoupling:
         self.shadow_events = []
         self._pending_events = []
         self._knots = []
+        #: sample times (s) whose RSW axes are undefined (r ∥ v, :func:`_rsw`): NaN RSW variables
+        self.rsw_undefined = []
         #: whether the coupling puts relative loads on the nodes (gravity gradient, SRP, drag)
         self.has_loads = bool(self.gradient or self.srp is not None or self.drag is not None)
         self.begin_segment(0.0, state0)
@@ -223,9 +224,11 @@ class OrbitCoupling:
         r_ref, v_ref = self.reference.state()
         q = best_fit_quaternion(self.p_body, x, self._masses(t))
         out = {"com_position": R, "com_velocity": V,
-               "com_deviation": _rsw(r_ref, v_ref) @ (R - r_ref),
+               "com_deviation": rsw_rows(r_ref, v_ref) @ (R - r_ref),
                "attitude_quaternion": q,
-               "attitude_rsw_angles": rsw_angles(quaternion_to_matrix(q), _rsw(R, V))}
+               "attitude_rsw_angles": rsw_angles(quaternion_to_matrix(q), rsw_rows(R, V))}
+        if np.isnan(out["com_deviation"]).any() or np.isnan(out["attitude_rsw_angles"]).any():
+            self.rsw_undefined.append(t)
         if self.srp is not None or self.drag is not None:
             r_sun = None if self.sun is None else self.sun.position(t)
             rho = None if self.atmosphere is None else float(self.atmosphere.density_at(t, R))
@@ -332,14 +335,6 @@ class OrbitCoupling:
         height = np.linalg.norm(R + x, axis=1) - self.body.radius
         i = int(np.argmin(height))
         return i, float(height[i])
-
-
-def _rsw(r, v):
-    """RSW rows of (r, v) (:func:`orbit.frames.rsw_basis`); NaN where r ∥ v (a radial fall)."""
-    try:
-        return rsw_basis(r, v)
-    except InvalidInput:
-        return np.full((3, 3), np.nan)
 
 
 # --------------------------------------------------------------------------- simulation
