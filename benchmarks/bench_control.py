@@ -6,8 +6,8 @@
 import sys
 import time
 
-from missions.run.control_loop import ControlSimulation
 from missions.output.dataset import Recorder
+from missions.run.control_loop import ControlSimulation
 from missions.scenario.loading import load_scene
 
 SCENES = ("sphere_control", "paraboloid_fd050", "paraboloid_fd066")

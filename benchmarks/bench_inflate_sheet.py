@@ -32,8 +32,8 @@ import resource
 import tempfile
 from pathlib import Path
 
-from missions.studies.accuracy import errors, run_trajectory, shortened
 from missions.scenario.loading import load_scene
+from missions.studies.accuracy import errors, run_trajectory, shortened
 from structure.reference import ReferenceIntegrator
 
 RESULTS = Path(__file__).with_name("inflate_sheet.md")

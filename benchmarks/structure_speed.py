@@ -19,8 +19,8 @@ import time
 
 import numpy as np
 
-from structure.cellular import CellArray
 from structure.cells import CellDesign, CellMaterial, cell_properties
+from structure.cellular import CellArray
 from structure.gas import GasSchedule, Inflation
 from structure.integrators import AlphaSettings, GeneralizedAlpha
 from structure.lattice import Lattice

@@ -18,13 +18,12 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from orbit.errors import OrbitError
-from structure.errors import StructureError
-
 from missions.output.dataset import Recorder
-from missions.scenario.errors import ScenarioError
 from missions.run.progress import Interrupted, interruptible, progress
 from missions.run.simulation import rupture_variables
+from missions.scenario.errors import ScenarioError
+from orbit.errors import OrbitError
+from structure.errors import StructureError
 
 
 @dataclass
@@ -209,7 +208,8 @@ def load_scene(scene, overrides=()):
     """A validated :class:`~missions.scenario.loading.Scene` from a built-in name
     (``"leo_beam_x"``) or a ``.toml`` path, with ``"KEY=VALUE"`` overrides applied;
     a Scene passed in is returned as it is (``overrides`` must then be empty)."""
-    from missions.scenario.loading import Scene, load_scene as load
+    from missions.scenario.loading import Scene
+    from missions.scenario.loading import load_scene as load
 
     if isinstance(scene, Scene):
         if tuple(overrides):

@@ -144,9 +144,9 @@ def _cmd_sweep(args):
 def _cmd_accuracy(args):
     from pathlib import Path
 
-    from missions.studies import accuracy
     from missions.scenario.loading import load_scene
     from missions.scenario.quantities import parse_quantity
+    from missions.studies import accuracy
 
     duration = None if args.duration is None else parse_quantity(args.duration, "time",
                                                                   file="--duration", field=())

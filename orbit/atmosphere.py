@@ -17,6 +17,7 @@ import warnings
 
 import numpy as np
 from erfa import ErfaWarning
+
 from .errors import InvalidInput, UnknownChoice
 from .sun import parse_epoch
 

@@ -19,7 +19,6 @@ the Sun (F·ŝ < 0 and F·n̂ < 0). With ρs = 1 at normal incidence |F|/A = 2P.
 """
 
 import numpy as np
-
 from astropy import constants as _const
 
 from .errors import InvalidInput

@@ -15,8 +15,8 @@ from typing import Sequence
 
 import numpy as np
 
-from .cellular import CellArray, ThermalLoad, UniaxialActuator
 from .cells import DEFAULT_RIGID_FACTOR, CellDesign, cell_properties, kind_codes
+from .cellular import CellArray, ThermalLoad, UniaxialActuator
 from .gas import GasSchedule
 from .lattice import SURFACES, Lattice
 from .model import StructuralModel

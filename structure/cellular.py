@@ -20,9 +20,9 @@ import numpy as np
 
 from .beams import SectionProperties
 from .cells import DEFAULT_RIGID_FACTOR, CellDesign, CellProperties, cell_properties, ruptured_cells
-from .gas import PROFILES, ramp_fraction
 from .errors import CellRuptured, InvalidInput
 from .faces import face_centres
+from .gas import PROFILES, ramp_fraction
 from .lattice import Lattice
 
 

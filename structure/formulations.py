@@ -22,8 +22,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from .corotational import (LinearKinematics, axial_geometric_tangent, corotational_kinematics,
-                           geometric_tangent)
+from .corotational import (
+    LinearKinematics,
+    axial_geometric_tangent,
+    corotational_kinematics,
+    geometric_tangent,
+)
 from .rotations import best_fit_rotation, exp_so3, skew, tangent_inverse
 
 #: Geometric parts of the corotational tangent (``StructuralModel.evaluate(geometric=...)``).

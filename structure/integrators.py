@@ -37,7 +37,6 @@ from .errors import IntegrationFailed, InvalidInput
 from .factorization import DEFAULT_SOLVER, SOLVERS, NewtonFactorization
 from .model import State, StructuralModel
 
-
 #: Steps between two comparisons of the constant-acceleration and inflation predictors.
 PREDICTOR_RECHECK = 8
 

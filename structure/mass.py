@@ -324,6 +324,14 @@ class InitialAxesConsistentMass(_ConstantMass):
         return self._model.pattern.assemble_matrix(self._model._sum_over_edges(Me))
 
 
-#: Mass models by name; the first is the default.
+#: Mass models by name.
 MASS_MODELS = {cls.name: cls for cls in (CorotationalMass, LumpedMass, InitialAxesConsistentMass)}
-DEFAULT_MASS_MODEL = "corotational"
+#: The default stays the lumped mass for now: the corotational mass meets its element-level
+#: checks (frequencies within 3 % of a converged frame, objectivity, momentum), but as the
+#: default of the built-in scenes it fails three scene-level checks still to be understood
+#: (the inflated sheet is flat to 1e-4 m instead of 1e-6 m, an impulse's momentum is kept to
+#: 6e-4 instead of 1e-12, the radial beam's COM deviation is 4.5 % off Clohessy-Wiltshire);
+#: docs/modelling.md, "Mass models".
+DEFAULT_MASS_MODEL = "lumped"
+#: The objective mass model whose frequencies match a converged frame (docs/modelling.md).
+ACCURATE_MASS_MODEL = "corotational"

@@ -38,7 +38,6 @@ from scipy.optimize import minimize_scalar
 
 from .errors import InvalidInput
 
-
 #: Angular radius of the Sun seen from 1 au [rad]: the IAU 2015 nominal solar radius
 #: 695 700 km (Resolution B3) over 1 au = 149 597 870 700 m (IAU 2012 B2): 4.6505e-3 rad.
 SOLAR_ANGULAR_RADIUS = 695_700e3 / 149_597_870_700.0

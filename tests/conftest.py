@@ -11,6 +11,7 @@ import socket
 
 import numpy as np
 import pytest
+
 from structure.beams import SectionProperties
 from structure.cell_structure import build_cell_structure
 from structure.cells import CellDesign, CellMaterial, kind_codes

@@ -4,11 +4,10 @@ import csv
 
 import numpy as np
 import pytest
-
-from missions import cli
 from scenes import silicone_scene
 
-from missions.studies.accuracy import COLUMNS, Rung, errors, rigid_fit, run_study, Trajectory
+from missions import cli
+from missions.studies.accuracy import COLUMNS, Rung, Trajectory, errors, rigid_fit, run_study
 
 SCENE = silicone_scene("tiny", "2 s", (2, 2, 2), output_interval="0.25 s",
                        structure='damping_beta = "0.05 s"', rest="""
@@ -105,10 +104,9 @@ def test_orbit_study_errors_fall_with_the_coupling_step_and_the_cheapest_line(tm
     where it got to and a projected wall time; the dataset has one row per setting."""
     import xarray as xr
 
-    from missions.studies.accuracy import Rung
-    from missions.studies.orbit_accuracy import (OrbitRung, cheapest, run_orbit_study,
-                                                 write_study)
     from missions.scenario.loading import load_scene
+    from missions.studies.accuracy import Rung
+    from missions.studies.orbit_accuracy import OrbitRung, cheapest, run_orbit_study, write_study
 
     def step(h):
         return (f'solver.coupling_step="{h} s"',)

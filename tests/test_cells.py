@@ -6,8 +6,17 @@ import mpmath
 import numpy as np
 import pytest
 
-from structure.cells import (BROKEN, FLEXIBLE, RIGID, CellDesign, CellMaterial, cell_properties,
-                             check_rupture, mylar_balloon, ruptured_cells)
+from structure.cells import (
+    BROKEN,
+    FLEXIBLE,
+    RIGID,
+    CellDesign,
+    CellMaterial,
+    cell_properties,
+    check_rupture,
+    mylar_balloon,
+    ruptured_cells,
+)
 from structure.errors import CellRuptured, InvalidInput
 
 # silicone-like wall: E = 1 MPa, nu = 0.45, rho = 1100 kg/m3; r_ref = 5 cm, t_ref = 1 mm

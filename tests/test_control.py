@@ -3,9 +3,15 @@
 import numpy as np
 import pytest
 
-from structure.control import (VelocityPID, control_error, dish_centre,
-                               error_percent_of_initial_range, paraboloid_target,
-                               positional_pid, sphere_target)
+from structure.control import (
+    VelocityPID,
+    control_error,
+    dish_centre,
+    error_percent_of_initial_range,
+    paraboloid_target,
+    positional_pid,
+    sphere_target,
+)
 from structure.errors import InvalidInput
 
 THESIS = dict(kp=0.5, ki=0.5, kd=0.1)   # thesis §3.4 / §4.2.2 gains

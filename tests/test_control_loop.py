@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from missions.run.control_loop import ControlSimulation, neighbour_difference_matrix
-from missions.output.dataset import Recorder
 from missions.api import run_scene
+from missions.output.dataset import Recorder
+from missions.run.control_loop import ControlSimulation, neighbour_difference_matrix
 from missions.scenario.loading import load_scene
 
 

@@ -15,8 +15,7 @@ import pytest
 from missions.output.dataset import Recorder
 from missions.run.control_loop import ControlSimulation
 from missions.scenario.loading import load_scene
-from structure.control import (Controllability, finite_difference_sensitivity,
-                               tilt_residual)
+from structure.control import Controllability, finite_difference_sensitivity, tilt_residual
 from structure.errors import InvalidInput
 from structure.rotations import exp_so3
 

@@ -10,12 +10,11 @@ geometric stiffness of the element forces), so it matches finite differences of
 
 import numpy as np
 import pytest
+from conftest import cell_structure, rotation_about
 
 from structure.cellular import UniaxialActuator
 from structure.model import State
 from structure.rotations import exp_so3
-
-from conftest import cell_structure, rotation_about
 
 SHAPE = (3, 3, 2)
 TOP, BOTTOM = np.arange(9, 18), np.arange(9)

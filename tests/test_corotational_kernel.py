@@ -10,8 +10,8 @@ force ``β Bᵀ K_l B v`` is linear in ``v``, so its central difference in ``v``
 
 import numpy as np
 import pytest
-
 from conftest import cell_structure, rotation_about
+
 from structure.cellular import UniaxialActuator
 from structure.errors import InvalidInput
 from structure.model import State, StructuralModel

@@ -16,12 +16,12 @@ import textwrap
 
 import numpy as np
 import pytest
-from scenes import run_orbit as run
 import xarray as xr
+from scenes import run_orbit as run
 
+from missions.api import run_scene
 from missions.run.attitude import best_fit_quaternion
 from missions.run.coupling import OrbitSimulation, SurfaceCollision
-from missions.api import run_scene
 from missions.scenario.loading import load_scene
 from structure.rotations import exp_so3, quaternion_to_matrix
 
@@ -163,9 +163,10 @@ def test_leo_shadow_entries_of_every_face_at_the_cone_and_cylinder_crossings(mod
     penumbral and umbral cones tangent to Earth and Sun (test_orbit_shadow), the cylinder
     at φ = asin(R_E/r); a face centre (±0.12 m from the COM) is ≤ 2e-5 s off the COM's
     time at 7.7 km/s, and SRP (1e-4 m/s²) moves the COM < 0.5 m (< 1e-4 s) in 100 s."""
+    from test_orbit_shadow import leo_cone_angles
+
     from orbit.bodies import EARTH
     from orbit.propagator import circular_velocity
-    from test_orbit_shadow import leo_cone_angles
 
     r = 6771e3
     n = circular_velocity(EARTH.gm, r) / r

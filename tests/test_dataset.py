@@ -9,8 +9,8 @@ import xarray as xr
 
 from missions.output import variables
 from missions.output.dataset import Recorder
-from missions.scenario.loading import load_scene
 from missions.output.variables import VARIABLES
+from missions.scenario.loading import load_scene
 
 SCENE = """\
 [scene]

@@ -9,6 +9,7 @@ forces (Simo & Wong 1991); static equilibria from :func:`structure.static.solve_
 
 import numpy as np
 import pytest
+from conftest import DESIGN, INFLATED_GAS, MATERIAL, cell_structure, chain_model
 
 from structure.cells import CellDesign, CellMaterial
 from structure.cellular import UniaxialActuator
@@ -16,8 +17,6 @@ from structure.gas import Inflation, Vent
 from structure.integrators import AlphaSettings, GeneralizedAlpha
 from structure.modal import natural_modes
 from structure.static import solve_static
-
-from conftest import DESIGN, INFLATED_GAS, MATERIAL, cell_structure, chain_model
 
 # -- the linear oscillator: one axial spring, node 0 held ------------------------------------------
 SPRING_L, SPRING_EA, SPRING_MASS = 1.0, 70e9 * 1e-4, 0.027        # conftest.uniform_sections defaults

@@ -17,8 +17,8 @@ import math
 import numpy as np
 import pytest
 
-from missions.studies import effects
 from missions.scenario.loading import load_scene
+from missions.studies import effects
 
 RADIUS, WALL, DENSITY, PRESSURE = 0.12, 12e-6, 1390.0, 1e-4
 

@@ -8,13 +8,12 @@ Gauss–Legendre quadrature — not taken from :mod:`structure.beams`.
 
 import numpy as np
 import pytest
+from conftest import chain_model, uniform_sections
 
 from structure.beams import consistent_mass, deformational_stiffness, local_stiffness, lumped_mass
 from structure.corotational import corotational_kinematics, element_tangent
 from structure.frame import Frame
 from structure.static import solve_static
-
-from conftest import chain_model, uniform_sections
 
 # An oblique steel-like element with distinct bending inertias (SI).
 XA, XB = np.array([0.1, -0.2, 0.3]), np.array([0.5, 0.4, 1.0])

@@ -7,8 +7,8 @@ its default ordering, another code path), residual ``|S x - b| / |b|`` at round-
 import numpy as np
 import pytest
 import scipy.sparse.linalg as spla
-
 from conftest import INFLATED_GAS, cell_structure
+
 from structure.errors import InvalidInput
 from structure.factorization import NewtonFactorization
 from structure.gas import Inflation

@@ -13,8 +13,6 @@ import xarray as xr
 from scenes import silicone_scene
 
 
-
-
 def scenario(tmp_path, amount=1.0, structure_extra="", schedule_extra="", solver_extra=""):
     """A 2 x 2 x 2 silicone sheet inflated in 2 s to ``amount`` × its inflated gas mass."""
     path = tmp_path / "small.toml"

@@ -30,12 +30,11 @@ strain) and the stiffening/softening of edges whose rest length changed by ±20 
 
 import numpy as np
 import pytest
+from conftest import cell_structure
 
+from missions.studies.fold import end_face_fold_angle as fold_angle
 from structure.cellular import UniaxialActuator
 from structure.static import solve_static
-
-from conftest import cell_structure
-from missions.studies.fold import end_face_fold_angle as fold_angle
 
 N_CELLS = 16
 TOP, BOTTOM = np.arange(N_CELLS, 2 * N_CELLS), np.arange(N_CELLS)

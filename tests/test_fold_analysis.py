@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from missions.output.dataset import Recorder
-from missions.studies.fold import FoldSweep
 from missions.scenario.loading import load_scene
+from missions.studies.fold import FoldSweep
 
 
 def test_fold_angle_against_plane_section_estimate():

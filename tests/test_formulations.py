@@ -8,8 +8,8 @@ deformations are the linear ones plus terms quadratic in the displacements; Cris
 
 import numpy as np
 import pytest
-
 from conftest import cell_structure
+
 from structure.errors import InvalidInput
 from structure.formulations import FORMULATIONS, Corotational, Linear
 from structure.model import StructuralModel

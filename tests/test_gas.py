@@ -7,8 +7,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from structure.errors import InvalidInput, TankEmpty
-from structure.gas import (CentralTank, GasSchedule, Inflation, Leak, PumpTransfer, ValveFeed,
-                           Vent)
+from structure.gas import CentralTank, GasSchedule, Inflation, Leak, PumpTransfer, ValveFeed, Vent
 
 
 def test_linear_inflation_is_a_ramp():

@@ -3,8 +3,8 @@
 import numpy as np
 
 from missions.output.dataset import Recorder
-from missions.studies.isede import THESIS_TABLE_3, IsedeCombinations
 from missions.scenario.loading import load_scene
+from missions.studies.isede import THESIS_TABLE_3, IsedeCombinations
 
 
 def test_tip_displacements_and_superposition():

@@ -18,11 +18,17 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-
 from conftest import cell_structure, rotation_about
+
 from structure.beams import SectionProperties, consistent_mass, local_stiffness
 from structure.integrators import AlphaSettings, GeneralizedAlpha
-from structure.mass import DEFAULT_MASS_MODEL, MASS_MODELS, axis_mass_coefficients, axis_mass_blocks
+from structure.mass import (
+    ACCURATE_MASS_MODEL,
+    DEFAULT_MASS_MODEL,
+    MASS_MODELS,
+    axis_mass_blocks,
+    axis_mass_coefficients,
+)
 from structure.modal import natural_modes
 from structure.model import State
 
@@ -82,14 +88,14 @@ def converged_reference(model, count):
 @pytest.fixture(scope="module", params=[(1, 1, 1), (3, 3, 2)], ids=["cell", "lattice3x3x2"])
 def reference(request):
     shape = request.param
-    _, _, model = cell_structure(shape, mass_model=DEFAULT_MASS_MODEL)
+    _, _, model = cell_structure(shape, mass_model=ACCURATE_MASS_MODEL)
     return shape, converged_reference(model, 3)
 
 
-def test_default_mass_gives_the_refined_frame_frequencies_within_3_percent(reference):
+def test_corotational_mass_gives_the_refined_frame_frequencies_within_3_percent(reference):
     shape, ref = reference
-    assert DEFAULT_MASS_MODEL == "corotational"
-    _, _, model = cell_structure(shape, mass_model=DEFAULT_MASS_MODEL)
+    assert ACCURATE_MASS_MODEL == "corotational"
+    _, _, model = cell_structure(shape, mass_model=ACCURATE_MASS_MODEL)
     f = natural_modes(model, count=3).frequencies_hz
     # measured: cell +1.4, +1.4, +2.3 %; 3x3x2 lattice -1.3, -1.3, -1.0 %
     assert np.all(np.abs(f / ref - 1.0) < 0.03)
@@ -222,7 +228,7 @@ def test_mass_model_names_are_validated_from_the_vocabulary():
     lattice, cells, _ = cell_structure((1, 1, 1))
     with pytest.raises(InvalidInput, match="mass 'heavy' is not one of 'corotational', 'lumped'"):
         StructuralModel(lattice.frame, cells.sections, mass="heavy")
-    assert list(MASS_MODELS)[0] == DEFAULT_MASS_MODEL
+    assert DEFAULT_MASS_MODEL in MASS_MODELS and ACCURATE_MASS_MODEL in MASS_MODELS
 
 
 def test_compiled_inertia_reproduces_the_vectorised_equations():

@@ -5,11 +5,20 @@ import pytest
 
 from structure.errors import InvalidInput
 from structure.faces import face_centres, face_corners, face_normals
-from structure.optics import (SOLAR_ANGULAR_RADIUS, facet_sample_points,
-                              facet_sampled_ray_best_focus, facet_sampled_ray_spread,
-                              ideal_facet_normals, normal_best_focus, normal_spread,
-                              ray_best_focus, ray_spread, reflect, smallest_max_radius,
-                              solar_image_radius)
+from structure.optics import (
+    SOLAR_ANGULAR_RADIUS,
+    facet_sample_points,
+    facet_sampled_ray_best_focus,
+    facet_sampled_ray_spread,
+    ideal_facet_normals,
+    normal_best_focus,
+    normal_spread,
+    ray_best_focus,
+    ray_spread,
+    reflect,
+    smallest_max_radius,
+    solar_image_radius,
+)
 
 
 def faceted(surface, diameter, n):

@@ -7,8 +7,16 @@ import sys
 import numpy as np
 import pytest
 
-from orbit.atmosphere import (ACTIVITY_PRESETS, VALLADO_TABLE_8_4, WGS84_A, WGS84_F, EarthRotation,
-                              ExponentialAtmosphere, MsisAtmosphere, geodetic_from_fixed)
+from orbit.atmosphere import (
+    ACTIVITY_PRESETS,
+    VALLADO_TABLE_8_4,
+    WGS84_A,
+    WGS84_F,
+    EarthRotation,
+    ExponentialAtmosphere,
+    MsisAtmosphere,
+    geodetic_from_fixed,
+)
 from orbit.errors import UnknownChoice
 
 

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from orbit.bodies import APOPHIS, EARTH, G, Body, body_named, spherical_body
+from orbit.bodies import APOPHIS, EARTH, Body, G, body_named, spherical_body
 from orbit.errors import InvalidInput, OrbitError, UnknownChoice
 
 

@@ -5,8 +5,7 @@ import numpy as np
 import pytest
 
 from orbit.bodies import APOPHIS, EARTH
-from orbit.gravity import (gravity_gradient, j2_acceleration, point_mass_acceleration,
-                           relative_gravity_loads)
+from orbit.gravity import gravity_gradient, j2_acceleration, point_mass_acceleration, relative_gravity_loads
 
 MU = EARTH.gm
 R_COM = np.array([6771e3, 1234.5, -987.25])

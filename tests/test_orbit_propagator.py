@@ -8,8 +8,7 @@ import pytest
 from orbit.bodies import EARTH, spherical_body
 from orbit.errors import UnknownChoice
 from orbit.frames import rsw_basis, to_rsw
-from orbit.propagator import (INTEGRATORS, ComPropagator, circular_velocity, orbital_period,
-                              specific_energy)
+from orbit.propagator import INTEGRATORS, ComPropagator, circular_velocity, orbital_period, specific_energy
 
 R_LEO = 6771e3  # thesis §4.3.2: 6771 km circular orbit, 7.6723 km/s, "92 minutes"
 

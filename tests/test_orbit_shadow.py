@@ -9,8 +9,7 @@ from scipy.optimize import brentq
 from orbit.bodies import EARTH
 from orbit.errors import UnknownChoice
 from orbit.propagator import circular_velocity
-from orbit.shadow import (EVENT_KINDS, SUN_RADIUS, illuminated_fraction, shadow_crossings,
-                          shadow_margins)
+from orbit.shadow import EVENT_KINDS, SUN_RADIUS, illuminated_fraction, shadow_crossings, shadow_margins
 from orbit.sun import AU
 
 

@@ -5,8 +5,8 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from missions.output.optics import dataset_optics
 from missions.api import run_scene
+from missions.output.optics import dataset_optics
 from missions.scenario.loading import load_scene
 
 

@@ -5,11 +5,10 @@ import numpy as np
 import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
-
 from scenes import silicone_scene
 
-from missions.scenario.loading import load_scene
 from missions.run.simulation import StructureSimulation
+from missions.scenario.loading import load_scene
 from structure.beams import SectionProperties
 from structure.errors import InvalidInput
 from structure.frame import chain

@@ -5,17 +5,15 @@ import tomllib
 from pathlib import Path
 
 import pytest
-
-from missions.scenario.format_reference import reference_markdown
-from missions.scenario.errors import ScenarioError
-from missions.scenario.quantities import parse_quantity, parse_vector
-from missions.scenario.loading import load_scene
-from missions.scenario.overrides import parse_override
-from missions.scenario.selections import pattern_weights
-from missions.scenario.toml_writer import dumps_toml
 from scenes import BASE
 
-
+from missions.scenario.errors import ScenarioError
+from missions.scenario.format_reference import reference_markdown
+from missions.scenario.loading import load_scene
+from missions.scenario.overrides import parse_override
+from missions.scenario.quantities import parse_quantity, parse_vector
+from missions.scenario.selections import pattern_weights
+from missions.scenario.toml_writer import dumps_toml
 
 
 def write(directory, name, text):

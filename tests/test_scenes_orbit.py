@@ -16,8 +16,8 @@
 
 import numpy as np
 import pytest
-from scenes import run_orbit as run
 import xarray as xr
+from scenes import run_orbit as run
 
 from missions.api import run_scene
 from missions.scenario.loading import load_scene

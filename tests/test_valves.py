@@ -7,8 +7,16 @@ import numpy as np
 import pytest
 
 from structure.errors import InvalidInput
-from structure.valves import (architecture_table, architectures, checkerboard, full_path,
-                              isolate, plan, single_path, tree)
+from structure.valves import (
+    architecture_table,
+    architectures,
+    checkerboard,
+    full_path,
+    isolate,
+    plan,
+    single_path,
+    tree,
+)
 
 
 def test_valve_counts_against_hand_counts():

@@ -22,8 +22,15 @@ from pathlib import Path
 import numpy as np
 
 from missions import __version__
-from missions.output.variables import (COMPONENT_LABELS, INDEX_DIMS, KEYWORDS, TIME_SCALE,
-                                       coverage_content_type, frame_descriptions, variable)
+from missions.output.variables import (
+    COMPONENT_LABELS,
+    INDEX_DIMS,
+    KEYWORDS,
+    TIME_SCALE,
+    coverage_content_type,
+    frame_descriptions,
+    variable,
+)
 
 SOURCE = f"cellular-inflatables {__version__}"
 

@@ -231,11 +231,10 @@ def reflected_ray_crossings(ds, index=-1):
     plane's distance (m). The crossing of the ray from face centre c along the
     reflected direction r = d − 2(d·n)n with the plane z = z₀ + f is
     c + r (z₀ + f − c_z)/r_z (rays parallel to the plane are left out)."""
+    from missions.output.optics import dataset_optics
     from structure.control import dish_centre
     from structure.faces import face_centres, face_normals
     from structure.optics import incident_reflections
-
-    from missions.output.optics import dataset_optics
 
     focus = float(dataset_optics(ds, index=index)["ray_best_focus_distance"])
     faces = np.asarray(ds.face_nodes.values)[np.asarray(ds.face_surface.values) == "+z"]

@@ -25,9 +25,9 @@ import sys
 import numpy as np
 
 from structure import optics
-from structure.faces import face_centres, face_corners, face_normals
-from structure.errors import InvalidInput
 from structure.control import dish_centre
+from structure.errors import InvalidInput
+from structure.faces import face_centres, face_corners, face_normals
 
 #: Largest face tilt [rad] below which the surface counts as flat (no finite focus).
 FLAT = 1e-9

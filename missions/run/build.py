@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from structure.cell_structure import build_cell_structure
-from structure.cellular import CellArray, ThermalLoad, UniaxialActuator
 from structure.cells import KINDS, CellDesign, CellMaterial
+from structure.cellular import CellArray, ThermalLoad, UniaxialActuator
 from structure.gas import CentralTank, GasSchedule, Inflation, Leak, PumpTransfer, ValveFeed, Vent
 from structure.integrators import AlphaSettings
 from structure.lattice import Lattice

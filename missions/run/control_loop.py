@@ -88,18 +88,26 @@ import time as _time
 
 import numpy as np
 
-from structure.control import DEFAULT_REGULARISATION, Controllability, VelocityPID, \
-    control_error, dish_centre, error_percent_of_initial_range, finite_difference_sensitivity, \
-    paraboloid_target, sphere_target, tilt_residual
-from structure.faces import face_centres, face_normals
-from structure.optics import ideal_facet_normals
-from structure.integrators import GeneralizedAlpha
-from structure.errors import IntegrationFailed
-from structure.static import solve_static
-
 from missions.output.optics import focus_distances, top_surface_optics
 from missions.run.build import alpha_settings, build_structure
 from missions.run.simulation import static_structure_variables
+from structure.control import (
+    DEFAULT_REGULARISATION,
+    Controllability,
+    VelocityPID,
+    control_error,
+    dish_centre,
+    error_percent_of_initial_range,
+    finite_difference_sensitivity,
+    paraboloid_target,
+    sphere_target,
+    tilt_residual,
+)
+from structure.errors import IntegrationFailed
+from structure.faces import face_centres, face_normals
+from structure.integrators import GeneralizedAlpha
+from structure.optics import ideal_facet_normals
+from structure.static import solve_static
 
 #: Control period τ [s] of a statically settled loop without ``control.period``.  A static
 #: plant has no time scale; 1 s makes the thesis's ``Ki = 0.5``, ``Kd = 0.1`` (integral and

@@ -41,26 +41,38 @@ import time as _time
 import numpy as np
 import scipy.sparse as sp
 
+from missions.run.attitude import best_fit_quaternion, rsw_angles, rsw_rows
+from missions.run.build import build_structure
+from missions.run.com_schemes import (
+    COUPLING_SCHEMES,
+    DEFAULT_COUPLING_SCHEME,
+    DEFAULT_LOAD_UPDATES,
+    LOAD_UPDATES,
+    constant_extra_acceleration,
+    interval_end,
+    kept_events,
+    knot_times,
+    predicted_penumbra_times,
+    predicted_shadow_events,
+    shadow_event_variables,
+)
+from missions.run.orbit_scene import (
+    atmosphere_model,
+    default_coupling_step,
+    initial_attitude,
+    initial_com_state,
+    primary_body,
+    sun_model,
+)
+from missions.run.simulation import StructureSimulation
+from missions.scenario.errors import ScenarioError
 from orbit.errors import InvalidInput, OrbitError
-from orbit.gravity import (j2_acceleration, point_mass_acceleration, point_mass_jerk,
-                           relative_gravity_loads)
+from orbit.gravity import j2_acceleration, point_mass_acceleration, point_mass_jerk, relative_gravity_loads
 from orbit.propagator import ComPropagator, PiecewiseLinearAcceleration
 from orbit.srp import solar_pressure
 from orbit.surface import drag_surface_forces, srp_surface_forces
 from structure.faces import face_geometry
 from structure.rotations import quaternion_to_matrix
-
-from missions.run.attitude import best_fit_quaternion, rsw_angles, rsw_rows
-from missions.run.build import build_structure
-from missions.run.com_schemes import (COUPLING_SCHEMES, DEFAULT_COUPLING_SCHEME,
-                                      DEFAULT_LOAD_UPDATES, LOAD_UPDATES,
-                                      constant_extra_acceleration, interval_end, knot_times,
-                                      kept_events, predicted_penumbra_times,
-                                      predicted_shadow_events, shadow_event_variables)
-from missions.run.orbit_scene import (atmosphere_model, default_coupling_step, initial_attitude,
-                                      initial_com_state, primary_body, sun_model)
-from missions.run.simulation import StructureSimulation
-from missions.scenario.errors import ScenarioError
 
 
 class SurfaceCollision(OrbitError):

@@ -6,13 +6,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from missions.scenario.errors import ScenarioError
 from orbit.bodies import body_named, spherical_body
 from orbit.frames import rsw_basis
 from orbit.propagator import circular_velocity
 from orbit.sun import EPHEMERIS_PRIMARIES, FixedSun, KeplerSun, SunEphemeris
 from structure.rotations import exp_so3
-
-from missions.scenario.errors import ScenarioError
 
 
 def primary_body(orbit):

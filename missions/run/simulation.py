@@ -17,6 +17,8 @@ from typing import Protocol
 import numpy as np
 import scipy.sparse.linalg as spla
 
+from missions.run.build import Structure, alpha_settings, build_structure
+from missions.scenario.limits import MAX_FIXED_STEPS, STEP_RESOLUTION
 from structure.cells import KINDS
 from structure.errors import IntegrationFailed
 from structure.integrators import GeneralizedAlpha
@@ -24,10 +26,6 @@ from structure.lattice import SURFACES
 from structure.model import State
 from structure.reference import METHODS as REFERENCE_METHODS
 from structure.reference import ReferenceIntegrator
-
-from missions.run.build import Structure, alpha_settings, build_structure
-from missions.scenario.limits import MAX_FIXED_STEPS, STEP_RESOLUTION
-
 
 #: Relative distance (of max(1 s, t)) within which the integrator's time counts as
 #: an output time it stopped at.

@@ -9,7 +9,6 @@ from missions.scenario.limits import MAX_NESTING, check_nesting
 from missions.scenario.toml_writer import BARE_KEY
 
 
-
 def override_label(text, width=72):
     """``"--set KEY=VALUE"``, the value cut to ``width`` characters, as errors name an override."""
     shown = text if len(text) <= width else text[:width] + f"... ({len(text)} characters)"

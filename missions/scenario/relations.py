@@ -14,16 +14,15 @@ import math
 
 import numpy as np
 
+from missions.scenario.errors import ScenarioError
+from missions.scenario.limits import MAX_FIXED_STEPS, STEP_RESOLUTION, check_lattice
+from missions.scenario.selections import selection_weights
 from orbit.bodies import body_named
 from orbit.errors import EphemerisRangeError
 from orbit.sun import EPHEMERIS_PRIMARIES
 from structure.cells import KINDS, gas_mass_for_volume
 from structure.errors import StructureError
 from structure.gas import CentralTank, GasSchedule, Inflation, Leak, PumpTransfer, ValveFeed, Vent
-
-from missions.scenario.errors import ScenarioError
-from missions.scenario.limits import MAX_FIXED_STEPS, STEP_RESOLUTION, check_lattice
-from missions.scenario.selections import selection_weights
 
 
 def derive_structure(structure, file):

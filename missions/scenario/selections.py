@@ -1,10 +1,9 @@
 """Cell selections of a scenario: ``"all"``, a cell kind, a list of cell ids or a
 pattern table, turned into one weight per cell (by cell id)."""
 
+from missions.scenario.errors import ScenarioError
 from structure.patterns import PatternError
 from structure.patterns import pattern_weights as weights_of
-
-from missions.scenario.errors import ScenarioError
 
 
 def pattern_weights(pattern, shape, file="<pattern>", parts=()):

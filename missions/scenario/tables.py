@@ -12,24 +12,39 @@ disagree.  Relations *between* fields are checked in
 
 import inspect
 
+from missions.scenario.errors import ScenarioError
+from missions.scenario.fields import (
+    REQUIRED,
+    Boolean,
+    Choice,
+    Either,
+    Field,
+    FieldType,
+    Integer,
+    IntList,
+    ListOf,
+    Quantity,
+    Table,
+    Text,
+    Timestamp,
+    Variants,
+    Vector,
+    found_text,
+)
+from missions.scenario.quantities import parse_quantity
 from orbit.bodies import BODY_NAMES
 from orbit.shadow import MODELS as SHADOW_MODELS
 from orbit.srp import SOLAR_PRESSURE_1AU
+from structure.cells import AIR_GAS_CONSTANT, DEFAULT_RIGID_FACTOR, CellDesign
+from structure.cells import KINDS as CELL_KINDS
 from structure.cellular import CellArray
 from structure.control import CONTROL_LAWS
-from structure.cells import AIR_GAS_CONSTANT, DEFAULT_RIGID_FACTOR, KINDS as CELL_KINDS, CellDesign
+from structure.formulations import FORMULATIONS
 from structure.gas import PROFILES, Inflation
 from structure.integrators import AlphaSettings
-from structure.formulations import FORMULATIONS
 from structure.mass import MASS_MODELS
 from structure.model import StructuralModel
 from structure.reference import METHODS as REFERENCE_METHODS
-
-from missions.scenario.errors import ScenarioError
-from missions.scenario.fields import (REQUIRED, Boolean, Choice, Either, Field, FieldType, Integer,
-                                      IntList, ListOf, Quantity, Table, Text, Timestamp, Variants,
-                                      Vector, found_text)
-from missions.scenario.quantities import parse_quantity
 
 
 def _default(implementation, name):

@@ -43,10 +43,10 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from missions.run.simulation import StructureSimulation
 from missions.scenario.errors import ScenarioError
 from missions.scenario.loading import load_scene
 from missions.scenario.toml_writer import dumps_toml
-from missions.run.simulation import StructureSimulation
 
 MIN_OUTPUTS = 10
 #: Scene duration of ``--quick`` (s).

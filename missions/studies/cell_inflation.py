@@ -12,14 +12,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from structure.cellular import CellArray
+from missions.run.build import cell_design
 from structure.cells import cell_properties
+from structure.cellular import CellArray
 from structure.lattice import Lattice
 from structure.modal import natural_modes
 from structure.model import StructuralModel
-
-from missions.run.build import cell_design
-
 
 
 class CellInflationAnalysis:

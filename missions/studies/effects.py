@@ -36,15 +36,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from orbit.errors import OrbitError
-from structure.errors import StructureError
-
 from missions.output.dataset import Recorder
 from missions.run.coupling import orbit_simulation
 from missions.run.simulation import StructureSimulation
 from missions.scenario.errors import ScenarioError
 from missions.scenario.loading import load_scene
 from missions.studies.accuracy import rigid_fit
+from orbit.errors import OrbitError
+from structure.errors import StructureError
 
 #: Shadow models in increasing fidelity (orbit.shadow), and the drag density models
 #: compared (the exponential table, then NRLMSIS 2.1; orbit.atmosphere).

@@ -44,15 +44,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from missions.run.build import build_structure
+from missions.run.simulation import static_structure_variables
+from missions.scenario.loading import load_scene
 from structure.cellular import UniaxialActuator
 from structure.errors import InvalidInput
 from structure.faces import face_normals
 from structure.static import solve_static
-
-from missions.scenario.loading import load_scene
-from missions.run.build import build_structure
-from missions.run.simulation import static_structure_variables
-
 
 
 def _overrides(scene) -> list[str]:

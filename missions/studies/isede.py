@@ -25,12 +25,10 @@ import itertools
 
 import numpy as np
 
-from structure.errors import InvalidInput
-from structure.static import solve_static
-
 from missions.run.build import build_structure
 from missions.run.simulation import static_structure_variables
-
+from structure.errors import InvalidInput
+from structure.static import solve_static
 
 #: Thesis Table 3 by combination label (actuator 1, 2, 3).
 THESIS_TABLE_3 = {"000": 0.00, "100": 3.39, "010": 1.93, "001": 0.87,

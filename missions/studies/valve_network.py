@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from structure.valves import architectures, architecture_table, checkerboard, isolate
-
 from missions.output.variables import VALVE_COLUMNS
+from structure.valves import architecture_table, architectures, checkerboard, isolate
+
 
 class ValveNetworkAnalysis:
     """``[analysis] kind = "valve_network"``: the colony table and damaged-cell isolation."""
