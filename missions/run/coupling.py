@@ -41,6 +41,7 @@ import time as _time
 import numpy as np
 import scipy.sparse as sp
 
+from missions.run import orbit_scene
 from missions.run.attitude import best_fit_quaternion, rsw_angles, rsw_rows
 from missions.run.build import build_structure
 from missions.run.com_schemes import (
@@ -55,14 +56,6 @@ from missions.run.com_schemes import (
     predicted_penumbra_times,
     predicted_shadow_events,
     shadow_event_variables,
-)
-from missions.run.orbit_scene import (
-    atmosphere_model,
-    default_coupling_step,
-    initial_attitude,
-    initial_com_state,
-    primary_body,
-    sun_model,
 )
 from missions.run.simulation import StructureSimulation
 from missions.scenario.errors import ScenarioError
@@ -107,7 +100,7 @@ class OrbitCoupling:
         self.scheme, self.load_updates = scheme, load_updates
         self._loads_at = (None, None)
         effects = scene.effects
-        self.body = primary_body(scene.orbit)
+        self.body = orbit_scene.primary_body(scene.orbit)
         self.j2 = effects["gravity"] == "j2"
         self.gradient = effects["gravity_gradient"]
         self.extended_body = effects["extended_body"]
@@ -117,12 +110,12 @@ class OrbitCoupling:
         self.model = structure.model
         self.face_nodes = structure.lattice.face_nodes
         self.p_body = structure.lattice.frame.node_xyz.copy()
-        self.coupling_step = default_coupling_step(scene)
+        self.coupling_step = orbit_scene.default_coupling_step(scene)
         self.duration = scene.duration
         self.orbit = ComPropagator(self.body, r0, v0, j2=self.j2)
         self.reference = ComPropagator(self.body, r0, v0, j2=self.j2)
-        self.sun = sun_model(scene) if self.srp is not None else None
-        self.atmosphere = atmosphere_model(scene) if self.drag is not None else None
+        self.sun = orbit_scene.sun_model(scene) if self.srp is not None else None
+        self.atmosphere = orbit_scene.atmosphere_model(scene) if self.drag is not None else None
         n, f = len(self.p_body), len(self.face_nodes)
         #: (n, f) matrix giving each face's force to its 4 nodes in equal shares
         self._to_nodes = sp.csr_matrix((np.full(4 * f, 0.25), (self.face_nodes.ravel(),
@@ -355,16 +348,16 @@ class OrbitSimulation(StructureSimulation):
     """A scene's structure coupled to its COM orbit (docs/orbit_coupling.md): the simulation of ``[orbit]`` scenes.
 
     The initial structure state is the lattice turned by the initial attitude
-    (:func:`initial_attitude`), with the rigid velocity ``ω × x``.  ``scheme``
+    (:func:`missions.run.orbit_scene.initial_attitude`), with the rigid velocity ``ω × x``.  ``scheme``
     is the coupling scheme (:data:`COUPLING_SCHEMES`), ``load_updates`` when the
     relative loads are re-evaluated (:data:`LOAD_UPDATES`).
     """
 
     def __init__(self, scene, scheme=DEFAULT_COUPLING_SCHEME, load_updates=DEFAULT_LOAD_UPDATES):
         structure = build_structure(scene)
-        body = primary_body(scene.orbit)
-        r0, v0 = initial_com_state(scene.orbit, body)
-        Q0, omega = initial_attitude(scene.orbit, r0, v0)
+        body = orbit_scene.primary_body(scene.orbit)
+        r0, v0 = orbit_scene.initial_com_state(scene.orbit, body)
+        Q0, omega = orbit_scene.initial_attitude(scene.orbit, r0, v0)
         model = structure.model
         state = model.initial_state(structure.lattice.frame.node_xyz @ Q0.T)
         rotated = not np.allclose(Q0, np.eye(3))

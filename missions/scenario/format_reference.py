@@ -4,7 +4,8 @@ checks that the page is up to date)."""
 
 from missions.scenario.fields import REQUIRED, Either, ListOf, Quantity, Table, Variants
 from missions.scenario.quantities import si_unit_label
-from missions.scenario.tables import PATTERN, SCENARIO
+from missions.scenario.selections import PATTERN
+from missions.scenario.tables import SCENARIO
 
 
 def _default_text(field):

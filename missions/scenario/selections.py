@@ -1,9 +1,62 @@
 """Cell selections of a scenario: ``"all"``, a cell kind, a list of cell ids or a
-pattern table, turned into one weight per cell (by cell id)."""
+pattern table (the field types :data:`KIND_CELLS`, :data:`CELLS`, :data:`PATTERN`),
+turned into one weight per cell (by cell id)."""
 
 from missions.scenario.errors import ScenarioError
+from missions.scenario.fields import (
+    REQUIRED,
+    Choice,
+    Either,
+    Field,
+    Integer,
+    IntList,
+    Quantity,
+    Variants,
+    Vector,
+)
+from structure.cells import KINDS as CELL_KINDS
 from structure.patterns import PatternError
 from structure.patterns import pattern_weights as weights_of
+
+LAYER = Either(Choice("all", "top", "bottom"), Integer(minimum=0))
+_CENTER = Field(Vector("dimensionless", 2), None,
+                "centre `[i, j]` in cell-index units; default: the centre of the x-y extent")
+
+PATTERN = Variants("pattern", {
+    "uniform": {},
+    "cross": {
+        "width": Field(Quantity("dimensionless", 0, exclusive=True), None,
+                       "fall-off distance in cells; default min(nx, ny)/2"),
+        "center": _CENTER,
+    },
+    "circle": {
+        "radius": Field(Quantity("dimensionless", 0, exclusive=True), None,
+                        "fall-off radius in cells; default hypot(nx, ny)/2"),
+        "center": _CENTER,
+    },
+    "checkerboard": {
+        "parity": Field(Integer(0, 1), 0, "cells with (i + j) % 2 == parity get weight 1"),
+    },
+    "line": {
+        "axis": Field(Choice("x", "y"), REQUIRED, "direction the line runs in"),
+        "index": Field(Integer(minimum=0), None,
+                       "cell index across the line (j for axis x, i for axis y); default the "
+                       "middle row"),
+        "width": Field(Integer(minimum=1), 1, "number of rows, starting at index"),
+    },
+    "explicit": {
+        "weights": Field(Vector("dimensionless"), REQUIRED, "one weight per cell, by cell id"),
+    },
+}, doc="a weight per cell; see Patterns")
+for _fields in PATTERN.variants.values():
+    _fields["layer"] = Field(LAYER, "all", "z-layer(s) the pattern covers: `\"all\"`, `\"top\"`, "
+                             "`\"bottom\"` or a layer index k; other cells get weight 0")
+    _fields["scale"] = Field(Quantity("dimensionless"), 1, "factor on every weight")
+
+#: Cell selection of a ``[[structure.kinds]]`` entry.
+KIND_CELLS = Either(Choice("all"), IntList(minimum=0), PATTERN)
+#: Cell selection of a schedule entry: also a cell kind, selecting the cells of that kind.
+CELLS = Either(Choice("all", *CELL_KINDS), IntList(minimum=0), PATTERN)
 
 
 def pattern_weights(pattern, shape, file="<pattern>", parts=()):
