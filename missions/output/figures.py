@@ -93,21 +93,29 @@ def face_illumination(runs):
     return fig
 
 
-def surface_forces(runs):
-    """Magnitude of the SRP and drag forces (N) against time."""
-    names = [n for n in ("srp_force", "drag_force") if _holding(runs, n)]
+def _stacked(runs, names, value, ylabel):
+    """One panel per variable of ``names`` the runs hold, runs overlaid: ``value(ds, name)``
+    against time, labelled ``ylabel(name)``; ``None`` when no run holds any."""
+    names = [n for n in names if _holding(runs, n)]
     if not names:
         return None
     scale, unit = time_axis(runs)
     fig, axes = _figure(len(names), sharex=True)
     for ax, name in zip(axes[:, 0], names):
         for label, ds in _holding(runs, name):
-            ax.plot(elapsed(ds) / scale, np.linalg.norm(ds[name].values, axis=1), label=label)
-        ax.set_ylabel(f"|{'SRP' if name == 'srp_force' else 'drag'} force| (N)")
+            ax.plot(elapsed(ds) / scale, value(ds, name), label=label)
+        ax.set_ylabel(ylabel(name))
         ax.grid(alpha=0.3)
         ax.legend(fontsize="small")
     axes[-1, 0].set_xlabel(f"time since epoch ({unit})")
     return fig
+
+
+def surface_forces(runs):
+    """Magnitude of the SRP and drag forces (N) against time."""
+    return _stacked(runs, ("srp_force", "drag_force"),
+                    lambda ds, name: np.linalg.norm(ds[name].values, axis=1),
+                    lambda name: f"|{'SRP' if name == 'srp_force' else 'drag'} force| (N)")
 
 
 def air_density(runs):
@@ -128,20 +136,8 @@ def air_density(runs):
 
 def energies(runs):
     """Kinetic, strain and dissipated energy (J) against time."""
-    names = [n for n in ("kinetic_energy", "strain_energy", "dissipated_energy")
-             if _holding(runs, n)]
-    if not names:
-        return None
-    scale, unit = time_axis(runs)
-    fig, axes = _figure(len(names), sharex=True)
-    for ax, name in zip(axes[:, 0], names):
-        for label, ds in _holding(runs, name):
-            ax.plot(elapsed(ds) / scale, ds[name].values, label=label)
-        ax.set_ylabel(name.replace("_", " ") + " (J)")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize="small")
-    axes[-1, 0].set_xlabel(f"time since epoch ({unit})")
-    return fig
+    return _stacked(runs, ("kinetic_energy", "strain_energy", "dissipated_energy"),
+                    lambda ds, name: ds[name].values, lambda name: name.replace("_", " ") + " (J)")
 
 
 def cell_radii(runs):

@@ -12,10 +12,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from missions.scenario import relations
 from structure.cell_structure import build_cell_structure
-from structure.cells import KINDS, CellDesign, CellMaterial
+from structure.cells import CellDesign, CellMaterial
 from structure.cellular import CellArray, ThermalLoad, UniaxialActuator
-from structure.gas import CentralTank, GasSchedule, Inflation, Leak, PumpTransfer, ValveFeed, Vent
+from structure.gas import GasSchedule
 from structure.integrators import AlphaSettings
 from structure.lattice import Lattice
 from structure.model import StructuralModel
@@ -66,39 +67,6 @@ def _selected(entry):
     return ids, w[ids]
 
 
-def gas_components(scene, n_cells):
-    """Gas schedule components of the scene's ``[[schedule]]`` entries."""
-    components, tank = [], None
-    for entry in scene.schedule:
-        kind = entry["kind"]
-        if kind == "inflate":
-            ids, w = _selected(entry)
-            components.append(Inflation(ids, entry["amount"] * w, entry["start"],
-                                        entry["duration"], entry["profile"]))
-        elif kind == "pump":
-            pairs = entry["pairs"]
-            if pairs and pairs[0][0] is None:
-                tank = tank or CentralTank(scene.structure["tank_mass"])
-                ids = np.array([p[1] for p in pairs])
-                w = np.array([p[2] for p in pairs])
-                components.append(ValveFeed(tank, ids, entry["amount"] * w, entry["start"],
-                                            entry["duration"], entry["profile"]))
-            else:
-                src_dst = np.array([(p[0], p[1]) for p in pairs], dtype=np.int64)
-                w = np.array([p[2] for p in pairs])
-                components.append(PumpTransfer(src_dst, entry["amount"] * w, entry["start"],
-                                               entry["duration"], entry["profile"]))
-        elif kind == "vent":
-            ids, w = _selected(entry)
-            components.append(Vent(ids, entry["amount"] * w, entry["start"], entry["duration"],
-                                   entry["profile"]))
-        elif kind == "leak":
-            ids, w = _selected(entry)
-            end = np.inf if entry["duration"] is None else entry["start"] + entry["duration"]
-            components.append(Leak(ids, entry["rate"] * w, entry["start"], end))
-    return components
-
-
 def ramps(scene):
     """Uniaxial actuators and thermal loads of the scene's schedule."""
     actuators, thermal = [], []
@@ -147,10 +115,8 @@ def build_structure(scene) -> Structure:
     """
     s = scene.structure
     design = cell_design(scene)
-    n_cells = int(np.prod(s["cells"]))
-    kinds = np.array([KINDS.index(k) for k in s["cell_kinds"]])
-    initial = s["inflated_gas_mass"] if s["initial"] == "inflated" else 0.0
-    gas = GasSchedule(n_cells, gas_components(scene, n_cells), initial_mass=initial, kind=kinds)
+    components = [c for _, c in relations.gas_components(scene.schedule, s["tank_mass"])]
+    gas = relations.gas_schedule(s, components)
     actuators, thermal = ramps(scene)
     built = build_cell_structure(s["cells"], design, gas, actuators=actuators, thermal=thermal,
                                  rigid_factor=s["rigid_stiffness_factor"],
