@@ -40,7 +40,7 @@ def test_radial_beam_libration_matches_the_gravity_gradient_pendulum(runs):
     of frequency √3 n and amplitude 2 θ_max: period (T/√3)·(2/π)·K(k²), k = sin θ_max
     (complete elliptic integral of the first kind). The report fits it from the data."""
     s = summary(runs["leo_beam_x"])
-    amplitude = float(s["libration amplitude about R / S / W (deg)"].split(" / ")[2])
+    amplitude = float(s["max |RSW angle| about R / S / W (libration, deg)"].split(" / ")[2])
     assert amplitude == pytest.approx(np.degrees(np.arcsin(1 / np.sqrt(3))), rel=0.01)
     small = float(s["T/√3, radial-beam small libration (s)"])
     T = 2 * np.pi * np.sqrt(6771e3 ** 3 / 3.986004418e14)   # circular orbit, Earth GM (IERS)
@@ -49,7 +49,7 @@ def test_radial_beam_libration_matches_the_gravity_gradient_pendulum(runs):
     assert fitted == pytest.approx(small * 2 / np.pi * ellipk(1 / 3), rel=0.01)
     # the inertial rotation is reported too, but after the RSW headline
     keys = list(s)
-    assert keys.index("libration amplitude about R / S / W (deg)") < keys.index(
+    assert keys.index("max |RSW angle| about R / S / W (libration, deg)") < keys.index(
         "attitude change max / final (deg)")
 
 

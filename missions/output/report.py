@@ -114,7 +114,7 @@ def _summary(ds, stem) -> dict:
             out[f"max |COM deviation| {axis} (m)"] = f"{np.abs(dev[:, k]).max():.4g}"
     if "attitude_rsw_angles" in ds:
         angles = np.degrees(np.asarray(ds.attitude_rsw_angles.values))
-        out["libration amplitude about R / S / W (deg)"] = " / ".join(
+        out["max |RSW angle| about R / S / W (libration, deg)"] = " / ".join(
             f"{v:.4g}" for v in np.nanmax(np.abs(angles), axis=0))
         if {"node_position", "com_position", "com_velocity"} <= set(ds.variables) \
                 and radial_beam(ds):
