@@ -163,8 +163,11 @@ def _cmd_accuracy(args):
                                    args.output, args.com_error)
     study = accuracy.run_study(args.scene, args.overrides, duration=duration, quick=args.quick,
                                budget=args.budget, on_rung=show)
-    output = args.output or f"{study.scene_name}_accuracy.csv"
-    accuracy.write_csv(study, output)
+    output = args.output or f"{study.scene_name}_accuracy.nc"
+    if Path(output).suffix == ".csv":
+        accuracy.write_csv(study, output)
+    else:
+        accuracy.write_study(study, load_scene(args.scene, args.overrides), output)
     print(accuracy.format_table(study))
     print(f"wrote {output}")
     print(accuracy.plot(study, str(Path(output).with_suffix(".png"))))
@@ -283,8 +286,9 @@ def _parser():
 
     sub = commands.add_parser("accuracy", help="work-precision study of a scene's solver settings")
     sub.add_argument("scene", metavar="NAME|FILE")
-    sub.add_argument("-o", "--output", metavar="TABLE.csv",
-                     help="CSV table (default NAME_accuracy.csv; the plot goes beside it as .png)")
+    sub.add_argument("-o", "--output", metavar="FILE",
+                     help="dataset (default NAME_accuracy.nc; a .csv name writes a CSV table for a "
+                          "structure-only scene); the plot goes beside it as .png")
     add_overrides(sub)
     sub.add_argument("--duration", metavar="TIME",
                      help='simulate only the first TIME, e.g. "10 s" (later schedule entries dropped)')

@@ -132,3 +132,40 @@ def test_orbit_study_errors_fall_with_the_coupling_step_and_the_cheapest_line(tm
     path = write_study(rows, load_scene("apophis_flyby", SMALL_DISH), tmp_path / "acc.nc")
     ds = xr.open_dataset(path)
     assert ds.sizes["setting"] == 5 and ds.com_position_error.attrs["units"] == "m"
+
+
+# --------------------------------------------------------------------------- shared study output
+
+def test_peak_memory_sees_an_allocation_of_known_size():
+    """A 200 MB array written through (so its pages are resident) inside the block: the
+    measured peak is at least 90 % of it and not more than twice it (the sampling thread
+    sees the array held for 0.3 s, six sampling intervals)."""
+    import time
+
+    from missions.studies.work_precision import peak_memory
+
+    with peak_memory() as memory:
+        block = np.ones(25_000_000)          # 8 bytes each: 200 MB
+        time.sleep(0.3)
+        del block
+    assert 0.9 * 200e6 <= memory.peak <= 400e6
+
+
+def test_structure_study_dataset_has_the_table(tiny, tmp_path):
+    """``missions accuracy`` on a structure scene writes a dataset along ``setting``
+    with the same errors as the table, and wall time and peak memory for every rung."""
+    import xarray as xr
+
+    from missions.scenario.loading import load_scene
+    from missions.studies.accuracy import table, write_study
+
+    ladder = [Rung("loose", ("solver.tolerance=0.01",)), Rung("tight", ("solver.tolerance=1e-4",))]
+    study = run_study(tiny, duration=0.5, ladder=ladder, budget=600.0)
+    ds = xr.open_dataset(write_study(study, load_scene(tiny), tmp_path / "acc.nc"))
+    rows = table(study)
+    assert list(ds.setting.values) == [r["label"] for r in rows]
+    assert np.allclose(ds.node_position_error_max.values, [r["position_max_m"] for r in rows],
+                       rtol=0, atol=0)
+    assert ds.node_position_error_max.attrs["units"] == "m"
+    assert (ds.accuracy_wall_time > 0).all() and np.isfinite(ds.accuracy_peak_memory).all()
+    assert list(ds.accuracy_integrator.values) == ["generalized-alpha"] * 3

@@ -214,14 +214,26 @@ VARIABLES.update({
                                             "linear-superposition prediction)", frame="structure"),
     "thesis_tip_displacement_y": Variable(("combination",), "1", "y-displacement at the "
                                           "bottom from thesis Table 3 (unit not stated there)"),
-    # accuracy study of orbit-coupled scenes (missions.studies.orbit_accuracy)
+    # accuracy studies (missions.studies.work_precision and the studies using it)
     "setting": Variable(("setting",), "1", "solver setting (rung) of the accuracy study"),
     "accuracy_coupling_scheme": Variable(("setting",), "1", "coupling scheme of the rung"),
     "accuracy_note": Variable(("setting",), "1", "reference, or where the budget stopped it"),
     "accuracy_wall_time": Variable(("setting",), "s", "wall time of the rung's run"),
     "accuracy_simulated_time": Variable(("setting",), "s", "simulated time the run reached"),
+    "accuracy_peak_memory": Variable(("setting",), "byte", "peak resident memory the rung's run "
+                                     "added to the process"),
     "accuracy_projected_wall_time": Variable(("setting",), "s", "wall time to the scene's end, "
                                              "projected from the measured rate"),
+    "node_position_error_max": Variable(("setting",), "m", "largest node position error "
+                                        "against the reference over nodes and output times"),
+    "node_position_error_rms": Variable(("setting",), "m", "RMS node position error against "
+                                        "the reference over nodes and output times"),
+    "final_shape_error": Variable(("setting",), "m", "largest node distance from the "
+                                  "reference's final shape after the best rigid fit"),
+    "accuracy_steps": Variable(("setting",), "1", "time steps the rung took"),
+    "accuracy_force_evaluations": Variable(("setting",), "1", "internal-force evaluations"),
+    "accuracy_integrator": Variable(("setting",), "1", "time integrator of the rung"),
+    "accuracy_formulation": Variable(("setting",), "1", "beam formulation of the rung"),
     "com_position_error": Variable(("setting",), "m", "largest centre-of-mass position error "
                                    "against the reference over the output times"),
     "attitude_error": Variable(("setting",), "deg", "largest angle of the rotation between the "

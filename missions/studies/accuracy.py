@@ -14,8 +14,9 @@ with the reference's ``x*_ik``:
     run (Kabsch), i.e. the shape error without rigid drift of a free structure.
 
 and its cost: wall time (s, building the structure included), steps and force
-evaluations. The work–precision table goes to CSV and the terminal, and to a
-PNG plot when matplotlib is installed (it is not a dependency).
+evaluations and peak memory. The work–precision table goes to a dataset (dimension
+``setting``, :func:`write_study`) or a CSV, to the terminal, and to a PNG plot
+(:mod:`missions.studies.work_precision`).
 
 The default ladder (:func:`default_ladder`) spans generalised-α with adaptive
 steps at 10, 1, 1/10 and 1/100 of the scene's tolerance and with two fixed
@@ -47,6 +48,7 @@ from missions.run.simulation import StructureSimulation
 from missions.scenario.errors import ScenarioError
 from missions.scenario.loading import load_scene
 from missions.scenario.toml_writer import dumps_toml
+from missions.studies import work_precision
 
 MIN_OUTPUTS = 10
 #: Scene duration of ``--quick`` (s).
@@ -55,7 +57,12 @@ QUICK_DURATION = 1.0
 BUDGET, QUICK_BUDGET = 300.0, 5.0
 
 COLUMNS = ("label", "integrator", "formulation", "setting", "wall_time_s", "simulated_s", "steps",
-           "force_evaluations", "position_max_m", "position_rms_m", "final_shape_m", "note")
+           "force_evaluations", "peak_memory_bytes", "position_max_m", "position_rms_m",
+           "final_shape_m", "note")
+#: Dataset variables of the table's metrics and counts (row key -> variable name).
+DATASET_METRICS = {"position_max_m": "node_position_error_max",
+                   "position_rms_m": "node_position_error_rms", "final_shape_m": "final_shape_error",
+                   "steps": "accuracy_steps", "force_evaluations": "accuracy_force_evaluations"}
 
 
 @dataclass(frozen=True)
@@ -78,6 +85,7 @@ class Trajectory:
     statistics: dict
     solver: dict
     completed: bool = True
+    peak_memory: float = float("nan")
 
 
 @dataclass
@@ -150,7 +158,7 @@ def run_trajectory(scene, budget: float | None = None, prepare=None) -> Trajecto
     start = _time.perf_counter()
     out = _Positions()
     sim = None
-    with wall_time_budget(budget) as clock:
+    with work_precision.peak_memory() as memory, wall_time_budget(budget) as clock:
         sim = StructureSimulation(scene)
         if prepare is not None:
             prepare(sim)
@@ -158,7 +166,8 @@ def run_trajectory(scene, budget: float | None = None, prepare=None) -> Trajecto
     wall = _time.perf_counter() - start
     stats = sim.statistics() if sim is not None else {}
     solver = dict(scene.solver, formulation=scene.structure["formulation"])
-    return Trajectory(np.array(out.t), np.array(out.x), wall, stats, solver, not clock.expired)
+    return Trajectory(np.array(out.t), np.array(out.x), wall, stats, solver, not clock.expired,
+                      memory.peak)
 
 
 def rigid_fit(source: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -292,7 +301,7 @@ def table(study: Study) -> list[dict]:
                  "wall_time_s": tr.wall_time, "simulated_s": tr.t[-1] if len(tr.t) else 0.0,
                  "steps": tr.statistics.get("steps", 0),
                  "force_evaluations": tr.statistics.get("force_evaluations", 0),
-                 "note": row.note}
+                 "peak_memory_bytes": tr.peak_memory, "note": row.note}
         for key in ("position_max_m", "position_rms_m", "final_shape_m"):
             entry[key] = row.errors.get(key, math.nan)
         out.append(entry)
@@ -306,44 +315,34 @@ def write_csv(study: Study, path) -> None:
         writer.writerows(table(study))
 
 
+def write_study(study: Study, scene, path) -> str:
+    """Write the table as a netCDF dataset (dimension ``setting``); returns the path."""
+    rows = [dict(e, projected_wall_time_s=e["wall_time_s"] * study.duration / e["simulated_s"]
+                 if e["simulated_s"] > 0 else math.inf) for e in table(study)]
+    return work_precision.write_setting_dataset(
+        rows, DATASET_METRICS, scene, path,
+        {"integrator": "accuracy_integrator", "formulation": "accuracy_formulation"})
+
+
+#: The markdown table's columns (header, row key, format of missions.studies.work_precision).
+TABLE_COLUMNS = [("run", "label", "text"), ("wall (s)", "wall_time_s", "time"),
+                 ("steps", "steps", "text"), ("f evals", "force_evaluations", "text"),
+                 ("peak MB", "peak_memory_bytes", "memory"), ("pos max (m)", "position_max_m", "error"),
+                 ("pos RMS (m)", "position_rms_m", "error"),
+                 ("final shape (m)", "final_shape_m", "error"), ("note", "note", "text")]
+
+
 def format_table(study: Study) -> str:
     """The table as markdown (what the terminal shows and docs/accuracy.md holds)."""
-    lines = [f"{study.scene_name}, first {study.duration:g} s; errors against "
-             f"{study.reference.rung.label}",
-             "",
-             "| run | wall (s) | steps | f evals | pos max (m) | pos RMS (m) | final shape (m) | note |",
-             "| --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |"]
-    for e in table(study):
-        errs = " | ".join("—" if math.isnan(e[k]) else f"{e[k]:.2e}"
-                          for k in ("position_max_m", "position_rms_m", "final_shape_m"))
-        lines.append(f"| {e['label']} | {e['wall_time_s']:.2f} | {e['steps']} | "
-                     f"{e['force_evaluations']} | {errs} | {e['note']} |")
-    return "\n".join(lines)
+    return work_precision.markdown_table(
+        f"{study.scene_name}, first {study.duration:g} s; errors against "
+        f"{study.reference.rung.label}", table(study), TABLE_COLUMNS)
 
 
 def plot(study: Study, path) -> str:
-    """Work–precision plot (wall time against ``position_max``) as PNG; returns a note.
-
-    matplotlib is optional: without it no plot is written and the note says so.
-    """
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        return "plot skipped: matplotlib is not installed (pip install matplotlib)"
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    rows = [e for e in table(study)[1:] if not math.isnan(e["position_max_m"])]
-    for family in dict.fromkeys((e["integrator"], e["formulation"]) for e in rows):
-        pts = [e for e in rows if (e["integrator"], e["formulation"]) == family]
-        ax.loglog([e["position_max_m"] for e in pts], [e["wall_time_s"] for e in pts], "o-",
-                  label=" ".join(dict.fromkeys(family)))
-    ax.set_xlabel("max node position error (m)")
-    ax.set_ylabel("wall time (s)")
-    ax.set_title(f"{study.scene_name}, first {study.duration:g} s")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return f"wrote {path}"
+    """Work–precision plot (wall time against ``position_max``, one curve per integrator
+    and formulation) as PNG; returns the line ``wrote PATH``."""
+    return work_precision.plot_work_precision(
+        table(study), "position_max_m", "max node position error (m)",
+        lambda e: " ".join(dict.fromkeys((e["integrator"], e["formulation"]))),
+        f"{study.scene_name}, first {study.duration:g} s", path)

@@ -315,13 +315,11 @@ def format_table(budget: Budget) -> str:
 
 def plot(budget: Budget, path) -> str:
     """Contribution (largest length change, m: COM, shape, attitude × L) against extra wall
-    time (s) of each measured effect, with the tolerance as a line; returns a note."""
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        return "matplotlib is not installed: no plot"
+    time (s) of each measured effect, with the tolerance as a line; returns ``wrote PATH``."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for l in budget.lines:
         if not l.changes or l.effect.note:

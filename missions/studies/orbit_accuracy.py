@@ -33,6 +33,7 @@ import numpy as np
 from missions.run.com_schemes import DEFAULT_COUPLING_SCHEME
 from missions.run.orbit_scene import default_coupling_step
 from missions.scenario.loading import load_scene
+from missions.studies import work_precision
 from missions.studies.accuracy import BUDGET, Rung
 
 #: Metrics of the orbit study (dataset variable name -> unit).
@@ -168,14 +169,20 @@ def run_orbit_study(name_or_path, overrides=(), duration=None, ladder=None, refe
     base = load_scene(name_or_path, overrides)
     ladder = list(ladder) if ladder is not None else default_orbit_ladder(base)
     reference = reference or default_orbit_reference(base)
-    ref = run_orbit_trajectory(load_scene(name_or_path, [*overrides, *reference.rung.overrides]),
-                               reference.scheme)
+    with work_precision.peak_memory() as ref_memory:
+        ref = run_orbit_trajectory(load_scene(name_or_path, [*overrides, *reference.rung.overrides]),
+                                   reference.scheme)
     rows = []
     for rung, limit in [(reference, None), *((r, r.rung.budget or budget or BUDGET)
                                              for r in ladder)]:
-        traj = ref if rung is reference else run_orbit_trajectory(
-            load_scene(name_or_path, [*overrides, *rung.rung.overrides]), rung.scheme, limit)
+        if rung is reference:
+            traj, memory = ref, ref_memory
+        else:
+            with work_precision.peak_memory() as memory:
+                traj = run_orbit_trajectory(
+                    load_scene(name_or_path, [*overrides, *rung.rung.overrides]), rung.scheme, limit)
         row = {"label": rung.label, "scheme": rung.scheme, "wall_time_s": traj.wall_time,
+               "peak_memory_bytes": memory.peak,
                "simulated_s": traj.reached, "projected_wall_time_s": traj.wall_time,
                "note": "reference" if rung is reference else "",
                **dict.fromkeys(METRICS, math.nan)}
@@ -192,76 +199,38 @@ def run_orbit_study(name_or_path, overrides=(), duration=None, ladder=None, refe
 
 
 def cheapest(rows, metric, limit, scene_name) -> str:
-    """One line: the cheapest completed rung whose ``metric`` is at most ``limit``."""
-    unit = METRICS[metric]
-    good = [r for r in rows[1:] if r[metric] <= limit]
-    if not good:
-        return f"no setting reaches {limit:g} {unit} {metric} on {scene_name}"
-    best = min(good, key=lambda r: r["wall_time_s"])
-    return (f"for {limit:g} {unit} {metric.replace('_', ' ')} on {scene_name}: {best['label']} "
-            f"({best['scheme']}) — {best['wall_time_s']:.1f} s")
-
-
-def rows_dataset_variables(rows) -> dict:
-    """The rows as dataset variables along the dimension ``setting``."""
-    def column(key, dtype=float):
-        return np.array([r[key] for r in rows], dtype)
-
-    return {"setting": column("label", str), "accuracy_coupling_scheme": column("scheme", str),
-            "accuracy_note": column("note", str), "accuracy_wall_time": column("wall_time_s"),
-            "accuracy_simulated_time": column("simulated_s"),
-            "accuracy_projected_wall_time": column("projected_wall_time_s"),
-            **{m: column(m) for m in METRICS}}
+    """One line: the cheapest completed rung (and its scheme) whose ``metric`` is at most
+    ``limit`` (:func:`missions.studies.work_precision.cheapest`)."""
+    return work_precision.cheapest(rows, metric, METRICS[metric], limit, scene_name,
+                                   lambda r: f"{r['label']} ({r['scheme']})")
 
 
 def write_study(rows, scene, path) -> str:
     """Write the rows as a netCDF dataset (dimension ``setting``); returns the path."""
-    from missions.output.dataset import Recorder
+    return work_precision.write_setting_dataset(rows, list(METRICS), scene, path,
+                                                {"scheme": "accuracy_coupling_scheme"})
 
-    recorder = Recorder()
-    for name, array in rows_dataset_variables(rows).items():
-        recorder.add_static(name, array)
-    recorder.write(path, scene)
-    return str(path)
+
+#: The markdown table's columns (header, row key, format of missions.studies.work_precision).
+TABLE_COLUMNS = [("run", "label", "text"), ("scheme", "scheme", "text"),
+                 ("wall (s)", "wall_time_s", "time"), ("peak MB", "peak_memory_bytes", "memory"),
+                 ("COM (m)", "com_position_error", "error"),
+                 ("attitude (deg)", "attitude_error", "error"),
+                 ("shadow events (s)", "shadow_event_time_error", "error"),
+                 ("SRP impulse (N s)", "srp_impulse_error", "error"), ("note", "note", "text")]
 
 
 def format_rows(rows, scene_name) -> str:
     """The rows as a markdown table."""
-    lines = [f"{scene_name}: errors against {rows[0]['label']}", "",
-             "| run | scheme | wall (s) | COM (m) | attitude (deg) | shadow events (s) "
-             "| SRP impulse (N s) | note |", "| --- | --- | ---: | ---: | ---: | ---: | ---: | --- |"]
-    for r in rows:
-        vals = " | ".join("—" if math.isnan(r[m]) else f"{r[m]:.2e}" for m in METRICS)
-        lines.append(f"| {r['label']} | {r['scheme']} | {r['wall_time_s']:.2f} | {vals} "
-                     f"| {r['note']} |")
-    return "\n".join(lines)
+    return work_precision.markdown_table(f"{scene_name}: errors against {rows[0]['label']}",
+                                         rows, TABLE_COLUMNS)
 
 
 def plot_rows(rows, scene_name, path) -> str:
-    """Work–precision plot (COM error against wall time, log–log, one curve per scheme) as
-    PNG; returns a note (matplotlib is optional: without it no plot is written)."""
-    try:
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        return "plot skipped: matplotlib is not installed (pip install matplotlib)"
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    done = [r for r in rows[1:] if r["com_position_error"] > 0.0]
-    for scheme in dict.fromkeys(r["scheme"] for r in done):
-        pts = sorted((r for r in done if r["scheme"] == scheme),
-                     key=lambda r: r["com_position_error"])
-        ax.loglog([r["com_position_error"] for r in pts], [r["wall_time_s"] for r in pts], "o-",
-                  label=scheme)
-    ax.set_xlabel("max COM position error (m)")
-    ax.set_ylabel("wall time (s)")
-    ax.set_title(scene_name)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(title="coupling scheme")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return f"wrote {path}"
+    """Work–precision plot: COM error against wall time, log–log, one curve per scheme."""
+    return work_precision.plot_work_precision(rows, "com_position_error",
+                                              "max COM position error (m)", lambda r: r["scheme"],
+                                              scene_name, path, "coupling scheme")
 
 
 def main(scene_name, overrides, duration, budget, output, com_error) -> int:
