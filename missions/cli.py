@@ -85,16 +85,19 @@ def _default_output(scene):
 
 def _cmd_run(args):
     from missions.scenario.loading import load_scene
+    from missions.scenario.quantities import parse_quantity
 
     scene = load_scene(args.scene, args.overrides)
     output = args.output or scene.output["path"] or _default_output(scene)
+    limit = None if args.max_wall_time is None else parse_quantity(
+        args.max_wall_time, "time", file="--max-wall-time", field=())
 
     from missions.api import run_scene
     from orbit.errors import OrbitError
     from structure.errors import StructureError
 
     try:
-        result = run_scene(scene, output, quiet=args.quiet)
+        result = run_scene(scene, output, quiet=args.quiet, max_wall_time=limit)
     except (StructureError, OrbitError) as error:
         _error(f"run of {scene.name!r} failed: {error} (partial dataset: {output})")
         return EXIT_RUN_FAILED
@@ -282,6 +285,9 @@ def _parser():
                      help="dataset path (default [output] path, else NAME.nc)")
     add_overrides(sub)
     sub.add_argument("--quiet", action="store_true", help="no progress bar")
+    sub.add_argument("--max-wall-time", metavar="TIME",
+                     help='stop after TIME of computing, e.g. "10 min"; the dataset is kept and '
+                          'marked incomplete (exit 1)')
     sub.set_defaults(handler=_cmd_run)
 
     sub = commands.add_parser("accuracy", help="work-precision study of a scene's solver settings")
