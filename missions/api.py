@@ -117,6 +117,15 @@ class RunOutcome:
     ruptures: tuple = ()
     warnings: tuple = ()
 
+    def dataset(self, scene):
+        """The run as an :class:`xarray.Dataset`, marked complete or not, its warnings in
+        the ``warnings`` attribute."""
+        dataset = self.recorder.to_dataset(scene, self.settings, complete=self.complete,
+                                           reason=self.reason)
+        if self.warnings:
+            dataset.attrs["warnings"] = "; ".join(self.warnings)
+        return dataset
+
 
 class WallTimeExceeded(Exception):
     """The run reached its wall-time limit (``max_wall_time``)."""
@@ -242,11 +251,7 @@ def run(scene, *, overrides=(), output=None, progress=False):
     outcome = record_scene(scene, quiet=not progress)
     if output is not None:
         write_outcome(outcome, output, scene)
-    dataset = outcome.recorder.to_dataset(scene, outcome.settings, complete=outcome.complete,
-                                          reason=outcome.reason)
-    if outcome.warnings:
-        dataset.attrs["warnings"] = "; ".join(outcome.warnings)
-    return dataset
+    return outcome.dataset(scene)
 
 
 def open_run(path):

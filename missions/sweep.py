@@ -135,8 +135,7 @@ def run_one(scene_ref, overrides):
     try:
         scene = load_scene(scene_ref, overrides)
         run = record_scene(scene, quiet=True)
-        return (run.recorder.to_dataset(scene, run.settings, run.complete, run.reason),
-                run.complete, run.reason)
+        return run.dataset(scene), run.complete, run.reason
     except Exception as error:                      # noqa: BLE001 — recorded, not hidden
         return None, False, f"{type(error).__name__}: {error}"
 
@@ -210,7 +209,8 @@ def run_sweep(scene_ref, runs, pool, on_done=None):
 
 def combine(runs, results):
     """The runs' datasets along a new ``run`` dimension (outer join in time), with the
-    swept and drawn values, seed, ``complete`` and ``reason`` as ``run`` coordinates."""
+    swept and drawn values, seed, ``complete``, ``reason`` and ``warnings`` as ``run``
+    coordinates."""
     import xarray as xr
 
     held = [(k, ds.drop_vars("elapsed_time")) for k, (ds, _, _) in enumerate(results)
@@ -226,6 +226,7 @@ def combine(runs, results):
         combined = xr.concat(datasets, dim="run", data_vars="all", coords="minimal",
                              compat="override", join="outer", combine_attrs="drop_conflicts")
     combined = combined.reindex(run=np.arange(len(runs)))
+    combined.attrs.pop("warnings", None)          # one run's: the run coordinate has them all
     combined = combined.assign_coords(elapsed_time=("time", combined.time.values,
                                                     {"units": "s", "long_name": "time elapsed "
                                                      "since the scene epoch"}))
@@ -238,6 +239,9 @@ def combine(runs, results):
                            "flag_meanings": "failed complete"})
     coords["reason"] = ("run", np.array([r[2] or "" for r in results], dtype=object),
                         {"long_name": "why the run failed (empty if complete)"})
+    coords["warnings"] = ("run", np.array([(r[0].attrs.get("warnings", "") if r[0] is not None
+                                            else "") for r in results], dtype=object),
+                          {"long_name": "the run's warnings (empty if none)"})
     if any(run["seed"] is not None for run in runs):
         coords["seed"] = ("run", np.array([run["seed"] or 0 for run in runs], dtype=np.int64),
                           {"long_name": "seed of the run's random fields "

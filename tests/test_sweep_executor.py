@@ -99,3 +99,21 @@ def test_attitude_error_and_srp_spread_give_valid_scenes():
     assert loaded.effects["srp"]["pressure"] != scene.effects["srp"]["pressure"]
     with pytest.raises(Exception, match="attitude_error needs an \\[orbit\\] scene"):
         random_overrides(missions.load_scene("single_cell"), [parse_random("attitude_error=1 deg")], 1)
+
+
+def test_each_runs_warnings_are_kept_along_run(tmp_path):
+    """A sweep of the radial fall (r ∥ v: the RSW axes are undefined, docs/faults.md):
+    every run's warning is in the ``warnings`` run coordinate, and none is left in the
+    combined file's global attributes, where it would be one run's alone."""
+    from test_failures import radial_fall
+
+    from missions.sweep import combine, run_one
+
+    path = radial_fall(tmp_path, "60 s")
+    runs = plan(path, ['scene.duration="30 s"|"60 s"'])
+    results = [run_one(str(path), run["overrides"]) for run in runs]
+    combined = combine(runs, results)
+    texts = [str(w) for w in combined.warnings.values]
+    assert "4 sample(s), the first at t = 0 s" in texts[0]       # 0, 10, 20, 30 s
+    assert "7 sample(s), the first at t = 0 s" in texts[1]
+    assert "warnings" not in combined.attrs
