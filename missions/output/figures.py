@@ -118,20 +118,28 @@ def surface_forces(runs):
                     lambda name: f"|{'SRP' if name == 'srp_force' else 'drag'} force| (N)")
 
 
-def air_density(runs):
-    """Atmospheric density at the COM (kg m⁻³) against time, log scale."""
-    held = _holding(runs, "air_density")
+def _time_panel(runs, name, draw, ylabel):
+    """One panel against time: ``draw(ax, t, ds, label)`` for each run holding ``name``
+    (``t`` in the unit of :func:`time_axis`); ``None`` when no run holds it."""
+    held = _holding(runs, name)
     if not held:
         return None
     scale, unit = time_axis(held)
     fig, axes = _figure()
     ax = axes[0, 0]
     for label, ds in held:
-        ax.semilogy(elapsed(ds) / scale, ds.air_density.values, label=label)
-    ax.set(xlabel=f"time since epoch ({unit})", ylabel="air density (kg m-3)")
+        draw(ax, elapsed(ds) / scale, ds, label)
+    ax.set(xlabel=f"time since epoch ({unit})", ylabel=ylabel)
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize="small")
     return fig
+
+
+def air_density(runs):
+    """Atmospheric density at the COM (kg m⁻³) against time, log scale."""
+    return _time_panel(runs, "air_density",
+                       lambda ax, t, ds, label: ax.semilogy(t, ds.air_density.values, label=label),
+                       "air density (kg m-3)")
 
 
 def energies(runs):
@@ -142,21 +150,13 @@ def energies(runs):
 
 def cell_radii(runs):
     """Mean inner cell radius (m) against time, with the band from the smallest to the largest."""
-    held = _holding(runs, "cell_radius")
-    if not held:
-        return None
-    scale, unit = time_axis(held)
-    fig, axes = _figure()
-    ax = axes[0, 0]
-    for label, ds in held:
-        t, r = elapsed(ds) / scale, np.asarray(ds.cell_radius.values)
+    def draw(ax, t, ds, label):
+        r = np.asarray(ds.cell_radius.values)
         line, = ax.plot(t, np.nanmean(r, axis=1), label=f"{label} (mean)")
         ax.fill_between(t, np.nanmin(r, axis=1), np.nanmax(r, axis=1), alpha=0.25,
                         color=line.get_color())
-    ax.set(xlabel=f"time since epoch ({unit})", ylabel="cell inner radius (m)")
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize="small")
-    return fig
+
+    return _time_panel(runs, "cell_radius", draw, "cell inner radius (m)")
 
 
 def snapshot_indices(count, snapshots=3):
