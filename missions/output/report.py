@@ -41,7 +41,7 @@ def open_dataset(path):
     return restore_labels(xr.open_dataset(path, engine="netcdf4", decode_times=False))
 
 
-def _attitude_angle_deg(q: np.ndarray) -> np.ndarray:
+def attitude_angle_deg(q: np.ndarray) -> np.ndarray:
     """Rotation angle (deg) of unit quaternions (w, x, y, z) relative to the first sample."""
     q0 = q[0]
     # angle of q0⁻¹ q: 2 acos |<q0, q>|
@@ -124,7 +124,7 @@ def _summary(ds, stem) -> dict:
             T = orbit_period(ds.com_position.values[0], ds.com_velocity.values[0])
             out["T/√3, radial-beam small libration (s)"] = f"{T / np.sqrt(3.0):.5g}"
     if "attitude_quaternion" in ds:
-        angle = _attitude_angle_deg(ds.attitude_quaternion.values)
+        angle = attitude_angle_deg(ds.attitude_quaternion.values)
         out["attitude change max / final (deg)"] = f"{angle.max():.4g} / {angle[-1]:.4g}"
     if "node_position" in ds:
         x = ds.node_position.values
