@@ -4,7 +4,7 @@
 [--set KEY=VALUE]... [--quiet] | report RUN.nc... [-o X.html|X.md] |
 export RUN.nc --vtk DIR | sweep NAME --over KEY=V1|V2 |
 accuracy NAME|FILE [-o TABLE.csv] [--set KEY=VALUE]... [--duration TIME] [--quick]
-[--budget SECONDS] [--com-error LENGTH] | effects NAME|FILE [--set KEY=VALUE]...
+[--budget SECONDS] [--com-error LENGTH] [--shape-error LENGTH] | effects NAME|FILE [--set KEY=VALUE]...
 [--duration TIME] [-o OUT.nc]``.
 
 Exit codes: 0 success; 1 the run failed or ended early (the partial dataset is
@@ -156,7 +156,13 @@ def _cmd_accuracy(args):
         print(f"  {row.rung.label}: {row.trajectory.wall_time:.1f} s wall; {state}",
               file=sys.stderr, flush=True)
 
-    if load_scene(args.scene, args.overrides).orbit is not None:
+    scene = load_scene(args.scene, args.overrides)
+    if scene.control is not None:
+        from missions.studies import control_accuracy
+
+        return control_accuracy.main(args.scene, args.overrides, duration, args.budget,
+                                     args.output, args.shape_error)
+    if scene.orbit is not None:
         from missions.studies import orbit_accuracy
 
         return orbit_accuracy.main(args.scene, args.overrides, duration, args.budget,
@@ -298,6 +304,9 @@ def _parser():
                      help="wall-time limit of each run (default 300, --quick 5)")
     sub.add_argument("--com-error", metavar="LENGTH",
                      help='orbit scenes: print the cheapest setting within this COM error, e.g. "1 mm"')
+    sub.add_argument("--shape-error", metavar="LENGTH",
+                     help='control scenes: print the cheapest setting within this final shape '
+                          'error, e.g. "1 mm"')
     sub.set_defaults(handler=_cmd_accuracy)
 
     sub = commands.add_parser("effects", help="effect budget: what each effect changes and costs")

@@ -242,6 +242,18 @@ VARIABLES.update({
                                         "events both runs located"),
     "srp_impulse_error": Variable(("setting",), "N s", "error of the total SRP impulse over "
                                   "the run"),
+    # accuracy study of control scenes (missions.studies.control_accuracy)
+    "accuracy_settle": Variable(("setting",), "1", "settling of each control cycle (static or "
+                                "dynamic)"),
+    "control_target_error": Variable(("setting",), "m", "largest distance along z of a top "
+                                     "face centre from the target surface at the last cycle"),
+    "control_focal_spot_rms": Variable(("setting",), "m", "RMS radius of the reflected "
+                                       "face-centre rays at their best focus, last cycle"),
+    "control_focal_spot_error": Variable(("setting",), "m", "error of that RMS radius against "
+                                         "the reference's"),
+    "control_cycles_to_settle": Variable(("setting",), "1", "first cycle after which the "
+                                         "largest control error stays within 2 % of its "
+                                         "initial-to-final change of its final value"),
     # valve networks ([analysis] kind = "valve_network")
     "architecture": Variable(("architecture",), "1", "valve architecture of the colony"),
     **{name: Variable(("architecture",), units, long_name)

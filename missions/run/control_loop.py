@@ -162,10 +162,15 @@ def neighbour_difference_matrix(nx: int, ny: int) -> np.ndarray:
 
 
 class ControlSimulation:
-    """The control loop of a ``[control]`` scene; the runner's simulation interface."""
+    """The control loop of a ``[control]`` scene; the runner's simulation interface.
 
-    def __init__(self, scene):
+    ``static_tolerance`` is the Newton tolerance of the static settles (relative to the
+    largest edge; default :data:`STATIC_TOL`): the accuracy study's knob for static settling,
+    which ``solver.tolerance`` does not reach (docs/accuracy.md, "Control scenes")."""
+
+    def __init__(self, scene, static_tolerance: float = STATIC_TOL):
         self.scene = scene
+        self.static_tolerance = float(static_tolerance)
         self.control = c = scene.control
         self.structure = st = build_structure(scene)
         lattice = st.lattice
@@ -264,7 +269,7 @@ class ControlSimulation:
         model = self.structure.model
         for increments in (1, 4, 16):
             try:
-                result = solve_static(model, t, state, tol=STATIC_TOL, increments=increments,
+                result = solve_static(model, t, state, tol=self.static_tolerance, increments=increments,
                                       start_sections=self._before if increments > 1 else None)
                 break
             except IntegrationFailed:
