@@ -41,7 +41,7 @@ def test_dynamic_errors_fall_as_the_tolerance_tightens(rows):
     falls at least 2.5× per decade of tolerance from 1e-5 to 1e-7 m (measured 3.7× and
     4.6×: 1.28e-5, 3.42e-6, 7.46e-7 m), and so does the focal-spot error (measured 3.4× and
     4.7×).  Static settling after 3 cycles is off the dynamic reference by the quasi-static
-    error, 3.0e-5 m — more than 10× the dynamic error at 1e-7 m (measured 40×)."""
+    error, 2.9e-5 m — more than 10× the dynamic error at 1e-7 m (measured 39×)."""
     ref, static, d5, d6, d7, _ = rows
     assert ref["final_shape_error"] < 1e-12 and ref["focal_spot_error"] == 0.0
     for loose, tight in ((d5, d6), (d6, d7)):

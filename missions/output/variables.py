@@ -253,7 +253,7 @@ VARIABLES.update({
                                          "the reference's"),
     "control_cycles_to_settle": Variable(("setting",), "1", "first cycle after which the "
                                          "largest control error stays within 2 % of its "
-                                         "initial-to-final change of its final value"),
+                                         "initial-to-final change around its final value"),
     # valve networks ([analysis] kind = "valve_network")
     "architecture": Variable(("architecture",), "1", "valve architecture of the colony"),
     **{name: Variable(("architecture",), units, long_name)

@@ -31,7 +31,7 @@ generalised-α at ``solver.tolerance``.  The default reference is dynamic settli
 faithful one: the gas step excites vibrations the next measurement sees) at 1/1000 of the
 scene's tolerance τ, and a rung at τ/500 measures its own error (doubling the tolerance).
 Not τ/100: on a 3 × 3 × 2 dish (6 cycles, against τ/10⁵) the dynamic final-shape error
-falls only ~4× per decade of tolerance below τ/10 (2.7e-6 m at τ/100, 7.7e-7 m at τ/1000),
+falls only 3–4× per decade of tolerance below τ/10 (2.7e-6 m at τ/100, 7.7e-7 m at τ/1000),
 so a reference at τ/100 is no better than the rungs it judges (docs/accuracy.md).
 
 A rung stopped by its wall-time budget (checked after each cycle) reports the simulated
