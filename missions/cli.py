@@ -4,8 +4,8 @@
 [--set KEY=VALUE]... [--quiet] | report RUN.nc... [-o X.html|X.md] |
 export RUN.nc --vtk DIR | sweep NAME --over KEY=V1|V2 |
 accuracy NAME|FILE [-o TABLE.csv] [--set KEY=VALUE]... [--duration TIME] [--quick]
-[--budget SECONDS] [--com-error LENGTH] [--shape-error LENGTH] | effects NAME|FILE [--set KEY=VALUE]...
-[--duration TIME] [-o OUT.nc]``.
+[--budget SECONDS] [--com-error LENGTH] [--shape-error LENGTH] | effects NAME|FILE
+[--set KEY=VALUE]... [--duration TIME] [-o OUT.nc]``.
 
 Exit codes: 0 success; 1 the run failed or ended early (the partial dataset is
 still written); 2 bad usage or a bad scenario (one line naming the file and the
