@@ -20,9 +20,15 @@ from rebound.simulation import AFF as _ForceCallback
 from .bodies import G
 from .errors import InvalidInput, OrbitError, UnknownChoice
 
-#: Integrators accepted by name (REBOUND names). IAS15 is adaptive (default);
-#: the others are fixed-step and use ``dt``.
+#: Integrators accepted by name (REBOUND names; Rein & Spiegel 2015 for IAS15, Rein & Tamayo
+#: 2015 for WHFast, Rein, Tamayo & Brown 2019 for SABA): IAS15 (default) and BS
+#: (Bulirsch–Stoer) are adaptive; WHFast, SABA and leapfrog are fixed-step symplectic
+#: splittings (Kepler drift exact, the extra forces as kicks) and use ``dt``.
 INTEGRATORS = ("ias15", "whfast", "saba", "leapfrog", "bs")
+DEFAULT_INTEGRATOR = "ias15"
+#: The default step ``dt`` of the fixed-step integrators as a fraction of the circular
+#: period at the initial radius, T = 2π·√(|r0|³/μ) (5.5 s in a 6771 km LEO).
+DEFAULT_STEP_PERIOD_FRACTION = 1e-3
 
 
 def circular_velocity(gm, r):
@@ -98,18 +104,18 @@ class ComPropagator:
     t0 : float
         Initial time (s since the scene's epoch).
     integrator : str
-        One of :data:`INTEGRATORS` (case-insensitive); default ``"ias15"``.
+        One of :data:`INTEGRATORS` (case-insensitive); default :data:`DEFAULT_INTEGRATOR`.
     j2 : bool
         Add the body's J2 acceleration (needs ``body.j2``; zero for a sphere).
     dt : float, optional
-        Step (s) of fixed-step integrators, or the first trial step of IAS15.
-        Default: 1/1000 of the circular period at |r0|.
+        Step (s) of fixed-step integrators, or the first trial step of the adaptive
+        ones.  Default: :data:`DEFAULT_STEP_PERIOD_FRACTION` of the circular period at |r0|.
 
     The propagator advances on request only (:meth:`advance`); two instances
     (the real orbit and a reference with no extra forces) give the deviation.
     """
 
-    def __init__(self, body, r0, v0, t0=0.0, integrator="ias15", j2=False, dt=None):
+    def __init__(self, body, r0, v0, t0=0.0, integrator=DEFAULT_INTEGRATOR, j2=False, dt=None):
         r0 = _vector3("r0", r0)
         v0 = _vector3("v0", v0)
         rn = float(np.linalg.norm(r0))
@@ -119,7 +125,7 @@ class ComPropagator:
         if name not in INTEGRATORS:
             raise UnknownChoice("integrator", integrator, INTEGRATORS)
         if dt is None:
-            dt = orbital_period(body.gm, rn) / 1000.0
+            dt = orbital_period(body.gm, rn) * DEFAULT_STEP_PERIOD_FRACTION
         elif not float(dt) > 0.0:
             raise InvalidInput(f"dt must be positive, got {dt!r} s")
         self.body = body

@@ -58,10 +58,9 @@ from missions.run.com_schemes import (
     shadow_event_variables,
 )
 from missions.run.simulation import StructureSimulation
-from missions.scenario.errors import ScenarioError
 from orbit.errors import InvalidInput, OrbitError
 from orbit.gravity import j2_acceleration, point_mass_acceleration, point_mass_jerk, relative_gravity_loads
-from orbit.propagator import ComPropagator, PiecewiseLinearAcceleration
+from orbit.propagator import PiecewiseLinearAcceleration
 from orbit.srp import solar_pressure
 from orbit.surface import drag_surface_forces, srp_surface_forces
 from structure.faces import face_geometry
@@ -112,8 +111,8 @@ class OrbitCoupling:
         self.p_body = structure.lattice.frame.node_xyz.copy()
         self.coupling_step = orbit_scene.default_coupling_step(scene)
         self.duration = scene.duration
-        self.orbit = ComPropagator(self.body, r0, v0, j2=self.j2)
-        self.reference = ComPropagator(self.body, r0, v0, j2=self.j2)
+        self.orbit = orbit_scene.com_propagator(scene, self.body, r0, v0)
+        self.reference = orbit_scene.com_propagator(scene, self.body, r0, v0)
         self.sun = orbit_scene.sun_model(scene) if self.srp is not None else None
         self.atmosphere = orbit_scene.atmosphere_model(scene) if self.drag is not None else None
         n, f = len(self.p_body), len(self.face_nodes)
@@ -347,30 +346,22 @@ class OrbitCoupling:
 class OrbitSimulation(StructureSimulation):
     """A scene's structure coupled to its COM orbit (docs/orbit_coupling.md): the simulation of ``[orbit]`` scenes.
 
-    The initial structure state is the lattice turned by the initial attitude
-    (:func:`missions.run.orbit_scene.initial_attitude`), with the rigid velocity ``ω × x``.  ``scheme``
-    is the coupling scheme (:data:`COUPLING_SCHEMES`), ``load_updates`` when the
-    relative loads are re-evaluated (:data:`LOAD_UPDATES`).
+    The initial structure state is the lattice turned by the initial attitude, with the
+    rigid velocity ``ω × x`` (:func:`missions.run.orbit_scene.initial_structure_state`).
+    ``scheme`` is the coupling scheme (:data:`COUPLING_SCHEMES`; default the scene's
+    ``solver.coupling_scheme``), ``load_updates`` when the relative loads are
+    re-evaluated (:data:`LOAD_UPDATES`).
     """
 
-    def __init__(self, scene, scheme=DEFAULT_COUPLING_SCHEME, load_updates=DEFAULT_LOAD_UPDATES):
+    def __init__(self, scene, scheme=None, load_updates=DEFAULT_LOAD_UPDATES):
         structure = build_structure(scene)
         body = orbit_scene.primary_body(scene.orbit)
         r0, v0 = orbit_scene.initial_com_state(scene.orbit, body)
-        Q0, omega = orbit_scene.initial_attitude(scene.orbit, r0, v0)
-        model = structure.model
-        state = model.initial_state(structure.lattice.frame.node_xyz @ Q0.T)
-        rotated = not np.allclose(Q0, np.eye(3))
-        if rotated and not model.formulation.objective:
-            raise ScenarioError(scene.path, "orbit.attitude", "a turned initial lattice needs "
-                                "formulation = 'corotational'")
-        if rotated:
-            state.rot = np.tile(Q0, (len(state.x), 1, 1))
-        state.v[:, :3] = np.cross(omega, state.x)
-        state.v[:, 3:] = omega
-        self.coupling = OrbitCoupling(scene, structure, r0, v0, state, scheme, load_updates)
+        state = orbit_scene.initial_structure_state(scene, structure, r0, v0)
+        self.coupling = OrbitCoupling(scene, structure, r0, v0, state,
+                                      scheme or orbit_scene.coupling_scheme(scene), load_updates)
         if self.coupling.has_loads:
-            model.loads.append(self.coupling.load)      # the relative loads act on the nodes
+            structure.model.loads.append(self.coupling.load)   # the relative loads act on the nodes
         super().__init__(scene, structure, environment=self.coupling, initial_state=state)
 
     def solver_settings(self) -> dict:

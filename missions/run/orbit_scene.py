@@ -1,15 +1,17 @@
 """The ``[orbit]`` section of a scene turned into orbit-layer objects: the primary,
-the initial centre-of-mass state and attitude, the coupling step, the Sun and
-the atmosphere (built only for the effects the scene lists)."""
+the initial centre-of-mass state and attitude, the initial structure state, the COM
+propagator, the coupling step and scheme, the Sun and the atmosphere (built only for
+the effects the scene lists)."""
 
 from __future__ import annotations
 
 import numpy as np
 
+from missions.run.com_schemes import DEFAULT_COUPLING_SCHEME
 from missions.scenario.errors import ScenarioError
 from orbit.bodies import body_named, spherical_body
 from orbit.frames import rsw_basis
-from orbit.propagator import circular_velocity
+from orbit.propagator import ComPropagator, circular_velocity
 from orbit.sun import EPHEMERIS_PRIMARIES, FixedSun, KeplerSun, SunEphemeris
 from structure.rotations import exp_so3
 
@@ -54,6 +56,36 @@ def initial_attitude(orbit, r0, v0):
     if orbit["attitude_offset"] is not None:
         Q0 = Q0 @ exp_so3(np.array(orbit["attitude_offset"], float))
     return Q0, omega
+
+
+def initial_structure_state(scene, structure, r0, v0):
+    """The structure's initial state (structure frame): the lattice turned by the initial
+    attitude ``Q0`` (:func:`initial_attitude`), with the rigid velocity ``ω × x`` and the
+    nodal angular velocity ``ω``; a turned lattice needs an objective formulation."""
+    Q0, omega = initial_attitude(scene.orbit, r0, v0)
+    model = structure.model
+    state = model.initial_state(structure.lattice.frame.node_xyz @ Q0.T)
+    rotated = not np.allclose(Q0, np.eye(3))
+    if rotated and not model.formulation.objective:
+        raise ScenarioError(scene.path, "orbit.attitude", "a turned initial lattice needs "
+                            "formulation = 'corotational'")
+    if rotated:
+        state.rot = np.tile(Q0, (len(state.x), 1, 1))
+    state.v[:, :3] = np.cross(omega, state.x)
+    state.v[:, 3:] = omega
+    return state
+
+
+def com_propagator(scene, body, r0, v0):
+    """A :class:`orbit.propagator.ComPropagator` from (r0, v0) with the scene's
+    ``orbit.integrator`` and ``orbit.integrator_step`` and, with ``effects.gravity = "j2"``, J2."""
+    return ComPropagator(body, r0, v0, integrator=scene.orbit["integrator"],
+                         j2=scene.effects["gravity"] == "j2", dt=scene.orbit["integrator_step"])
+
+
+def coupling_scheme(scene) -> str:
+    """``solver.coupling_scheme``, else :data:`missions.run.com_schemes.DEFAULT_COUPLING_SCHEME`."""
+    return scene.solver["coupling_scheme"] or DEFAULT_COUPLING_SCHEME
 
 
 def default_coupling_step(scene) -> float:

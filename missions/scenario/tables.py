@@ -34,6 +34,9 @@ from missions.scenario.fields import (
 from missions.scenario.quantities import parse_quantity
 from missions.scenario.selections import CELLS, KIND_CELLS
 from orbit.bodies import BODY_NAMES
+from orbit.propagator import DEFAULT_INTEGRATOR as ORBIT_INTEGRATOR
+from orbit.propagator import DEFAULT_STEP_PERIOD_FRACTION
+from orbit.propagator import INTEGRATORS as ORBIT_INTEGRATORS
 from orbit.shadow import MODELS as SHADOW_MODELS
 from orbit.srp import SOLAR_PRESSURE_1AU
 from structure.cells import AIR_GAS_CONSTANT, DEFAULT_RIGID_FACTOR, CellDesign
@@ -62,6 +65,9 @@ INTEGRATORS = ("generalized-alpha", "static", *REFERENCE_METHODS)
 #: (read when a scene has drag: scenes without it never import the atmosphere models).
 DRAG_MODELS = Choice.declared_in("orbit.atmosphere", "MSIS_VERSIONS", prefix="msis",
                                  extra=("exponential",))
+#: Coupling schemes of missions.run.com_schemes (read by name: the scenario layer does not
+#: import the run layer; a missing ``solver.coupling_scheme`` is its DEFAULT_COUPLING_SCHEME).
+COUPLING_SCHEMES = Choice.declared_in("missions.run.com_schemes", "COUPLING_SCHEMES")
 MATERIAL = Table("structure.material", {
     "youngs_modulus": Field(Quantity("pressure", 0, exclusive=True), REQUIRED,
                             "Young's modulus of the wall material"),
@@ -281,6 +287,12 @@ ORBIT = Table("orbit", {
                              "the attitude alignment, e.g. [0, 0, \"2 deg\"]"),
     "sun": Field(Either(Choice("ephemeris"), SUN), "ephemeris",
                  "the Sun from the primary's ephemeris (earth: DE421; apophis: Kepler) or fixed"),
+    "integrator": Field(Choice(*ORBIT_INTEGRATORS), ORBIT_INTEGRATOR,
+                        "REBOUND integrator of the centre of mass (docs/orbit_coupling.md)"),
+    "integrator_step": Field(Quantity("time", 0, exclusive=True), None,
+                             "step of the fixed-step orbit integrators (first trial step of the "
+                             f"adaptive ones); default {DEFAULT_STEP_PERIOD_FRACTION:g} of the "
+                             "circular period at the initial radius"),
 })
 
 SRP = Table("effects.srp", {
@@ -328,9 +340,13 @@ SOLVER = Table("solver", {
     "max_step": Field(Quantity("time", 0, exclusive=True), None, "largest step"),
     "min_step": Field(Quantity("time", 0, exclusive=True), None, "smallest step"),
     "coupling_step": Field(Quantity("time", 0, exclusive=True), None,
-                           "structure-orbit exchange interval (the orbit's non-gravitational "
-                           "force is constant over it); default the output interval, else "
-                           "max_step"),
+                           "structure-orbit exchange interval (the COM state and the surface "
+                           "forces are exchanged at its ends; coupling_scheme says how the "
+                           "COM's extra force varies over it); default the output interval, "
+                           "else max_step"),
+    "coupling_scheme": Field(COUPLING_SCHEMES, None, "the COM's non-gravitational acceleration "
+                             "over a coupling interval (docs/orbit_coupling.md); default "
+                             "DEFAULT_COUPLING_SCHEME of missions/run/com_schemes.py"),
 })
 
 OUTPUT = Table("output", {
