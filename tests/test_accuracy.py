@@ -106,16 +106,16 @@ def test_orbit_study_errors_fall_with_the_coupling_step_and_the_cheapest_line(tm
 
     from missions.scenario.loading import load_scene
     from missions.studies.accuracy import Rung
-    from missions.studies.orbit_accuracy import OrbitRung, cheapest, run_orbit_study, write_study
+    from missions.studies.orbit_accuracy import cheapest, run_orbit_study, write_study
 
     def step(h):
         return (f'solver.coupling_step="{h} s"',)
 
-    ladder = [OrbitRung(Rung(f"coupling {h} s", step(h))) for h in (4.0, 2.0)]
-    ladder += [OrbitRung(Rung("coupling 2 s constant", step(2.0)), "constant"),
-               OrbitRung(Rung("tiny budget", step(0.05), budget=0.5))]
+    ladder = [Rung(f"coupling {h} s", step(h)) for h in (4.0, 2.0)]
+    ladder += [Rung("coupling 2 s constant", (*step(2.0), 'solver.coupling_scheme="constant"')),
+               Rung("tiny budget", step(0.05), budget=0.5)]
     rows = run_orbit_study("apophis_flyby", SMALL_DISH, ladder=ladder,
-                           reference=OrbitRung(Rung("reference", step(0.25))))
+                           reference=Rung("reference", step(0.25)))
     ref, h4, h2, const, stopped = rows
     assert ref["com_position_error"] == 0.0 and ref["note"] == "reference"
     assert 1.8 < h4["com_position_error"] / h2["com_position_error"] < 6.0

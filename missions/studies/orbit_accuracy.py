@@ -1,10 +1,11 @@
 """Accuracy against cost of orbit-coupled scenes: ``missions accuracy`` on a scene with
 ``[orbit]`` (docs/accuracy.md, "Orbit-coupled scenes").
 
-Each rung (:class:`missions.studies.accuracy.Rung`, plus a coupling scheme of
-:data:`missions.run.com_schemes.COUPLING_SCHEMES`) runs the scene's
-:class:`missions.run.coupling.OrbitSimulation`; against the reference run, over the
-common output times t_k:
+Each rung (:class:`missions.studies.accuracy.Rung`: ``--set`` overrides, among them
+``solver.coupling_scheme``, ``orbit.integrator`` or ``structure.mass``) runs the scene's
+:class:`missions.run.coupling.OrbitSimulation`; a :class:`ThesisRung` runs the thesis's
+configuration instead (:mod:`missions.studies.thesis_beam`).  Against the reference run,
+over the common output times t_k:
 
 ``com_position_error`` = ``max_k |R_k − R*_k|`` (m)
     the centre of mass, orbit frame.
@@ -30,11 +31,11 @@ from pathlib import Path
 
 import numpy as np
 
-from missions.run.com_schemes import DEFAULT_COUPLING_SCHEME
 from missions.run.orbit_scene import default_coupling_step
 from missions.scenario.loading import load_scene
-from missions.studies import work_precision
+from missions.studies import thesis_beam, work_precision
 from missions.studies.accuracy import BUDGET, Rung
+from structure.mass import ACCURATE_MASS_MODEL, LumpedMass
 
 #: Metrics of the orbit study (dataset variable name -> unit).
 METRICS = {"com_position_error": "m", "attitude_error": "deg",
@@ -42,15 +43,24 @@ METRICS = {"com_position_error": "m", "attitude_error": "deg",
 
 
 @dataclass(frozen=True)
-class OrbitRung:
-    """A rung of the orbit ladder: ``--set`` overrides and a coupling scheme."""
+class ThesisRung:
+    """The thesis's configuration as a rung: the scene's reduced point-mass beam in
+    absolute coordinates under RK45 at ``rtol`` (:mod:`missions.studies.thesis_beam`)."""
 
-    rung: Rung
-    scheme: str = DEFAULT_COUPLING_SCHEME
+    label: str
+    rtol: float = thesis_beam.THESIS_RTOL
+    budget: float | None = None
+    overrides: tuple[str, ...] = ()
 
-    @property
-    def label(self):
-        return self.rung.label
+    def trajectory(self, scene, budget, times) -> OrbitTrajectory:
+        """Its COM and attitude at the output ``times`` (s) within ``budget`` s of wall time."""
+        start = _time.perf_counter()
+        p, m = thesis_beam.reduced_beam(scene)
+        x0, v0, gm = thesis_beam.initial_absolute_state(scene, p)
+        t, com, q, completed, _ = thesis_beam.absolute_rk45_run(x0, v0, m, gm, times, self.rtol,
+                                                                budget=budget)
+        return OrbitTrajectory(t, com, q, None, {}, _time.perf_counter() - start, completed,
+                               f"RK45 rtol {self.rtol:g}, absolute", "RK45")
 
 
 @dataclass
@@ -64,6 +74,8 @@ class OrbitTrajectory:
     events: dict
     wall_time: float
     completed: bool
+    scheme: str = ""
+    integrator: str = ""
 
     @property
     def reached(self):
@@ -91,8 +103,8 @@ class _OverBudget(Exception):
     pass
 
 
-def run_orbit_trajectory(scene, scheme=DEFAULT_COUPLING_SCHEME, budget=None) -> OrbitTrajectory:
-    """Run ``scene`` coupled to its orbit under ``scheme``, within ``budget`` s of wall time.
+def run_orbit_trajectory(scene, budget=None) -> OrbitTrajectory:
+    """Run ``scene`` coupled to its orbit, within ``budget`` s of wall time.
 
     The budget is checked after each coupling interval (not by a signal, which could
     fall inside REBOUND's force callback).
@@ -107,7 +119,7 @@ def run_orbit_trajectory(scene, scheme=DEFAULT_COUPLING_SCHEME, budget=None) -> 
             raise _OverBudget
 
     out, completed = _Samples(), True
-    sim = OrbitSimulation(scene, scheme)
+    sim = OrbitSimulation(scene)
     try:
         sim.run(out, check)
     except _OverBudget:
@@ -115,7 +127,8 @@ def run_orbit_trajectory(scene, scheme=DEFAULT_COUPLING_SCHEME, budget=None) -> 
     events = {(f, k): t for t, f, k in sim.coupling.shadow_events}
     return OrbitTrajectory(np.array(out.t), np.array(out.com), np.array(out.q),
                            np.array(out.srp) if out.srp else None, events,
-                           _time.perf_counter() - start, completed)
+                           _time.perf_counter() - start, completed, sim.coupling.scheme,
+                           sim.coupling.orbit.integrator)
 
 
 def orbit_errors(run: OrbitTrajectory, reference: OrbitTrajectory) -> dict:
@@ -137,32 +150,56 @@ def orbit_errors(run: OrbitTrajectory, reference: OrbitTrajectory) -> dict:
     return out
 
 
-def default_orbit_ladder(scene) -> list[OrbitRung]:
-    """Coupling steps 2h, h, h/2, h/4 (h the scene's) under the default scheme; the
-    ``constant`` scheme at h; structural tolerances 10τ and τ/10 at h."""
+def default_orbit_ladder(scene) -> list:
+    """Rungs relative to the scene's coupling step h and tolerance τ (docs/accuracy.md):
+
+    coupling steps 2h, h, h/2, h/4 under the scene's scheme; at h: the ``constant``
+    scheme, tolerances 10τ and τ/10, the WHFast orbit integrator at steps h and h/10, the
+    other mass model (the accurate one if the scene uses another, else the lumped one);
+    and, for a beam (a single row of cells) under point gravity, the thesis's
+    configuration (:class:`ThesisRung`, RK45 at rtol 1e-3 on absolute coordinates).
+    """
     h, tol = default_coupling_step(scene), scene.solver["tolerance"]
 
     def step(c):
         return f'solver.coupling_step="{c!r} s"'
 
-    rungs = [OrbitRung(Rung(f"coupling {c:g} s", (step(c),))) for c in (2 * h, h, h / 2, h / 4)]
-    rungs.append(OrbitRung(Rung(f"coupling {h:g} s, constant force", (step(h),)), "constant"))
-    rungs += [OrbitRung(Rung(f"coupling {h:g} s, tolerance {t:.0e} m",
-                             (step(h), f"solver.tolerance={t!r}"))) for t in (10 * tol, tol / 10)]
+    mass = (ACCURATE_MASS_MODEL if scene.structure["mass"] != ACCURATE_MASS_MODEL
+            else LumpedMass.name)
+    rungs = [Rung(f"coupling {c:g} s", (step(c),)) for c in (2 * h, h, h / 2, h / 4)]
+    rungs.append(Rung(f"coupling {h:g} s, constant force",
+                      (step(h), 'solver.coupling_scheme="constant"')))
+    rungs += [Rung(f"coupling {h:g} s, tolerance {t:.0e} m", (step(h), f"solver.tolerance={t!r}"))
+              for t in (10 * tol, tol / 10)]
+    rungs += [Rung(f"coupling {h:g} s, WHFast step {d:g} s",
+                   (step(h), 'orbit.integrator="whfast"', f'orbit.integrator_step="{d!r} s"'))
+              for d in (h, h / 10)]
+    rungs.append(Rung(f"coupling {h:g} s, {mass} mass", (step(h), f'structure.mass="{mass}"')))
+    if thesis_beam.is_row_of_cells(scene) and scene.effects["gravity"] == "point":
+        rungs.append(ThesisRung("thesis: point-mass beam, absolute coordinates, RK45 rtol 1e-3"))
     return rungs
 
 
-def default_orbit_reference(scene) -> OrbitRung:
-    """The default scheme at 1/10 of the scene's coupling step and 1/10 of its tolerance."""
+def default_orbit_reference(scene) -> Rung:
+    """The scene's scheme at 1/10 of the scene's coupling step and 1/10 of its tolerance."""
     h, tol = default_coupling_step(scene) / 10.0, scene.solver["tolerance"] / 10.0
-    return OrbitRung(Rung(f"reference coupling {h:g} s, tolerance {tol:.0e} m",
-                          (f'solver.coupling_step="{h!r} s"', f"solver.tolerance={tol!r}")))
+    return Rung(f"reference coupling {h:g} s, tolerance {tol:.0e} m",
+                (f'solver.coupling_step="{h!r} s"', f"solver.tolerance={tol!r}"))
+
+
+def _trajectory(rung, name_or_path, overrides, budget, times) -> OrbitTrajectory:
+    """The run of one rung: the coupled simulation under its overrides, or the thesis's."""
+    scene = load_scene(name_or_path, [*overrides, *rung.overrides])
+    if isinstance(rung, ThesisRung):
+        return rung.trajectory(scene, budget, times)
+    return run_orbit_trajectory(scene, budget)
 
 
 def run_orbit_study(name_or_path, overrides=(), duration=None, ladder=None, reference=None,
                     budget=None, on_rung=lambda row: None) -> list[dict]:
     """Run the reference and the ladder; one row dict per run (reference first) with the
-    label, scheme, wall and simulated time, projected wall time, note and metrics."""
+    label, scheme, orbit integrator, wall and simulated time, projected wall time, note
+    and metrics."""
     overrides = tuple(overrides)
     if duration is not None:
         overrides += (f'scene.duration="{duration!r} s"',)
@@ -170,19 +207,16 @@ def run_orbit_study(name_or_path, overrides=(), duration=None, ladder=None, refe
     ladder = list(ladder) if ladder is not None else default_orbit_ladder(base)
     reference = reference or default_orbit_reference(base)
     with work_precision.peak_memory() as ref_memory:
-        ref = run_orbit_trajectory(load_scene(name_or_path, [*overrides, *reference.rung.overrides]),
-                                   reference.scheme)
+        ref = _trajectory(reference, name_or_path, overrides, None, None)
     rows = []
-    for rung, limit in [(reference, None), *((r, r.rung.budget or budget or BUDGET)
-                                             for r in ladder)]:
+    for rung, limit in [(reference, None), *((r, r.budget or budget or BUDGET) for r in ladder)]:
         if rung is reference:
             traj, memory = ref, ref_memory
         else:
             with work_precision.peak_memory() as memory:
-                traj = run_orbit_trajectory(
-                    load_scene(name_or_path, [*overrides, *rung.rung.overrides]), rung.scheme, limit)
-        row = {"label": rung.label, "scheme": rung.scheme, "wall_time_s": traj.wall_time,
-               "peak_memory_bytes": memory.peak,
+                traj = _trajectory(rung, name_or_path, overrides, limit, ref.t)
+        row = {"label": rung.label, "scheme": traj.scheme, "orbit_integrator": traj.integrator,
+               "wall_time_s": traj.wall_time, "peak_memory_bytes": memory.peak,
                "simulated_s": traj.reached, "projected_wall_time_s": traj.wall_time,
                "note": "reference" if rung is reference else "",
                **dict.fromkeys(METRICS, math.nan)}
@@ -208,11 +242,13 @@ def cheapest(rows, metric, limit, scene_name) -> str:
 def write_study(rows, scene, path) -> str:
     """Write the rows as a netCDF dataset (dimension ``setting``); returns the path."""
     return work_precision.write_setting_dataset(rows, list(METRICS), scene, path,
-                                                {"scheme": "accuracy_coupling_scheme"})
+                                                {"scheme": "accuracy_coupling_scheme",
+                                                 "orbit_integrator": "accuracy_integrator"})
 
 
 #: The markdown table's columns (header, row key, format of missions.studies.work_precision).
 TABLE_COLUMNS = [("run", "label", "text"), ("scheme", "scheme", "text"),
+                 ("orbit", "orbit_integrator", "text"),
                  ("wall (s)", "wall_time_s", "time"), ("peak MB", "peak_memory_bytes", "memory"),
                  ("COM (m)", "com_position_error", "error"),
                  ("attitude (deg)", "attitude_error", "error"),
@@ -227,10 +263,13 @@ def format_rows(rows, scene_name) -> str:
 
 
 def plot_rows(rows, scene_name, path) -> str:
-    """Work–precision plot: COM error against wall time, log–log, one curve per scheme."""
-    return work_precision.plot_work_precision(rows, "com_position_error",
-                                              "max COM position error (m)", lambda r: r["scheme"],
-                                              scene_name, path, "coupling scheme")
+    """Work–precision plot: COM error against wall time, log–log, one curve per coupling
+    scheme and orbit integrator."""
+    return work_precision.plot_work_precision(
+        rows, "com_position_error", "max COM position error (m)",
+        lambda r: r["scheme"] if r["orbit_integrator"] == "RK45"
+        else f"{r['scheme']}, {r['orbit_integrator']}", scene_name, path,
+        "coupling scheme, orbit integrator")
 
 
 def main(scene_name, overrides, duration, budget, output, com_error) -> int:
