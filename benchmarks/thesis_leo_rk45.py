@@ -2,43 +2,26 @@
 for y and z) as an artefact of the integration, not physics.
 
 The 50-cell beam is modelled as 51 point masses on a line (0.24 m apart, 0.151 kg in
-all) joined by axial springs (the 4 corner edges of a cell: k = 4·EA/L0 = 45 N/m),
+all) joined by axial springs (k = 45 N/m, missions.studies.thesis_beam.SPRING_STIFFNESS),
 each mass under point gravity, integrated in *absolute* inertial coordinates
 (positions ~6.8e6 m) with scipy's RK45 at MATLAB ode45's defaults (rtol 1e-3,
-atol 1e-6), as the thesis did, and the COM compared with the exact circular orbit.
+atol 1e-6), as the thesis did (missions.studies.thesis_beam, also a rung of
+``missions accuracy leo_beam_x``), and the COM compared with the exact circular orbit.
 The same run at rtol 1e-10, and the two-body orbit started with the thesis's rounded
 7.6723 km/s, show where kilometres come from.
 
-    /tmp/venv/bin/python benchmarks/thesis_leo_rk45.py
+    python -m benchmarks.thesis_leo_rk45     (from the repository root)
 """
 
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from missions.studies.thesis_beam import absolute_rk45_run
+
 MU, R0, T_END = 3.986004418e14, 6771e3, 6000.0
 V_CIRC = np.sqrt(MU / R0)
 N = V_CIRC / R0
-NODES, SPACING, MASS, K = 51, 0.24, 0.151, 45.0
-
-
-def beam_rhs(axis):
-    m = MASS / NODES
-
-    def rhs(t, y):
-        x = y[:3 * NODES].reshape(-1, 3)
-        v = y[3 * NODES:].reshape(-1, 3)
-        a = -MU * x / np.linalg.norm(x, axis=1)[:, None] ** 3
-        d = x[1:] - x[:-1]
-        length = np.linalg.norm(d, axis=1)[:, None]
-        f = K * (length - SPACING) * d / length
-        a[:-1] += f / m
-        a[1:] -= f / m
-        return np.concatenate([v.ravel(), a.ravel()])
-
-    offsets = (np.arange(NODES) - (NODES - 1) / 2) * SPACING
-    x0 = np.array([R0, 0.0, 0.0]) + offsets[:, None] * np.eye(3)[axis]
-    v0 = np.tile([0.0, V_CIRC, 0.0], (NODES, 1))
-    return rhs, np.concatenate([x0.ravel(), v0.ravel()])
+NODES, SPACING, MASS = 51, 0.24, 0.151
 
 
 def deviation_rsw(t, com):
@@ -50,11 +33,13 @@ def deviation_rsw(t, com):
 
 
 def beam_run(axis, rtol):
-    rhs, y0 = beam_rhs(axis)
-    sol = solve_ivp(rhs, (0, T_END), y0, method="RK45", rtol=rtol, atol=1e-6, dense_output=True)
-    t = np.linspace(0, T_END, 601)
-    com = sol.sol(t)[:3 * NODES].reshape(NODES, 3, -1).mean(axis=0).T
-    return deviation_rsw(t, com), sol.nfev
+    """The beam along ``axis`` at rest in inertial axes, started with the circular speed."""
+    offsets = (np.arange(NODES) - (NODES - 1) / 2) * SPACING
+    x0 = np.array([R0, 0.0, 0.0]) + offsets[:, None] * np.eye(3)[axis]
+    v0 = np.tile([0.0, V_CIRC, 0.0], (NODES, 1))
+    t, com, _, _, nfev = absolute_rk45_run(x0, v0, np.full(NODES, MASS / NODES), MU,
+                                           np.linspace(0, T_END, 601), rtol)
+    return deviation_rsw(t, com), nfev
 
 
 def point_run(v0, rtol):
