@@ -122,8 +122,9 @@ def test_thesis_rung_on_leo_beam_x_errs_in_attitude_and_improves_at_tight_rtol()
     controlled at all and its attitude is off by more than 10° (measured 157°: the
     springless transverse motion of the chain is not held by the error control).  At rtol
     1e-10 the attitude error falls below 1° (measured 2e-4°) and the COM error by more
-    than 3× (measured 5.6e-9 m, 6.3× less).  The kilometres of the thesis do not come
-    from this configuration's integration of the beam (docs/accuracy.md).
+    than 3× (measured 5.6e-9 m, 6.3× less).  This chain stays together; the nominally
+    equal chain of benchmarks/thesis_leo_rk45.py flies apart at rtol 1e-3 and its COM
+    goes hundreds of metres off (docs/orbit_coupling.md): what comes out is not controlled.
     """
     from missions.studies.accuracy import Rung
     from missions.studies.orbit_accuracy import ThesisRung, run_orbit_study
