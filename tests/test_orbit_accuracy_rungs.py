@@ -32,7 +32,8 @@ def test_coupling_scheme_field_is_the_scheme_passed_explicitly():
     """``solver.coupling_scheme = "constant"`` gives the trajectory of the ``"constant"``
     scheme passed to OrbitSimulation (identical to the bit: the same computation), and one
     different from the default scheme's (the field is not ignored: the two schemes differ
-    by ~1e-2 m here, docs/orbit_coupling.md "Convergence")."""
+    by 0.16 m here, measured; holding the force is first order, docs/orbit_coupling.md
+    "Convergence")."""
     by_field = _com((load_scene("apophis_flyby", [*SMALL_DISH, 'solver.coupling_scheme="constant"']),))
     explicit = _com((load_scene("apophis_flyby", SMALL_DISH), "constant"))
     default = _com((load_scene("apophis_flyby", SMALL_DISH),))
