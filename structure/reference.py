@@ -238,6 +238,10 @@ class ReferenceIntegrator:
         self.rtol, self.atol = float(rtol), float(atol)
         self.dense_mass = bool(dense_mass)
         self.t = float(t0)
+        #: Furthest time (s) the right-hand side has been evaluated at: the progress of a
+        #: ``solve_ivp`` call still in flight (ahead of the last accepted step by at most one
+        #: step), read when a wall-time budget stops it.
+        self.t_reached = self.t
         self.state = state.copy() if state is not None else model.initial_state()
         self.breakpoints = np.unique(np.asarray(breakpoints, dtype=float))
         self.stats = SolverStats()
@@ -290,6 +294,7 @@ class ReferenceIntegrator:
     def _rhs(self, t, y):
         """``ẏ`` of the first-order system (module docstring)."""
         self.stats.force_evaluations += 1
+        self.t_reached = max(self.t_reached, float(t))
         model, n = self.model, self._n
         state, psi = self._unpack(y)
         M = model.mass_matrix(t, state)

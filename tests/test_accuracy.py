@@ -169,3 +169,20 @@ def test_structure_study_dataset_has_the_table(tiny, tmp_path):
     assert ds.node_position_error_max.attrs["units"] == "m"
     assert (ds.accuracy_wall_time > 0).all() and np.isfinite(ds.accuracy_peak_memory).all()
     assert list(ds.accuracy_integrator.values) == ["generalized-alpha"] * 3
+
+
+def test_a_budget_stopped_explicit_rung_projects_its_wall_time(tiny):
+    """RK45 on the stowed cells is held to tiny steps by the stiffness damping's stability
+    limit h ≲ 3/(β ω_max²) (docs/accuracy.md): a 1 s budget stops it before its first
+    output (0.25 s), and the table still says how far it got (the furthest time its
+    right-hand side was evaluated at) and how long the whole span would take at that rate."""
+    rung = Rung("RK45", ("solver.integrator=RK45", "solver.adaptive=false"), budget=1.0)
+    study = run_study(tiny, duration=1.25, ladder=[rung], budget=600.0)
+    row = study.rows[0]
+    reached = row.trajectory.reached
+    assert not row.trajectory.completed and len(row.trajectory.t) <= 1
+    assert 0.0 < reached < 0.25
+    projected = row.trajectory.wall_time * 1.25 / reached
+    assert projected > 1.25 / 0.25            # more than five budgets for the five outputs
+    assert row.note == (f"stopped by the 1 s budget at t = {reached:.3g} s; "
+                        f"projected {projected:.3g} s")

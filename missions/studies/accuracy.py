@@ -86,6 +86,9 @@ class Trajectory:
     solver: dict
     completed: bool = True
     peak_memory: float = float("nan")
+    #: Simulated time the run reached (s): its last output time, or for a run its budget
+    #: stopped between outputs, how far its integrator got.
+    reached: float = 0.0
 
 
 @dataclass
@@ -166,8 +169,12 @@ def run_trajectory(scene, budget: float | None = None, prepare=None) -> Trajecto
     wall = _time.perf_counter() - start
     stats = sim.statistics() if sim is not None else {}
     solver = dict(scene.solver, formulation=scene.structure["formulation"])
+    reached = out.t[-1] if out.t else 0.0
+    integrator = getattr(sim, "integrator", None)
+    if integrator is not None:
+        reached = max(reached, integrator.t, getattr(integrator, "t_reached", 0.0))
     return Trajectory(np.array(out.t), np.array(out.x), wall, stats, solver, not clock.expired,
-                      memory.peak)
+                      memory.peak, reached)
 
 
 def rigid_fit(source: np.ndarray, target: np.ndarray) -> np.ndarray:
@@ -271,8 +278,9 @@ def run_study(name_or_path, overrides=(), duration: float | None = None, quick: 
     budget = budget or (QUICK_BUDGET if quick else BUDGET)
     ladder = list(ladder) if ladder is not None else default_ladder(base)
     reference = reference or default_reference(base, ladder)
+    study_duration = duration or base.duration
     with tempfile.TemporaryDirectory() as directory:
-        path = shortened(base, duration or base.duration, directory)
+        path = shortened(base, study_duration, directory)
         ref_traj = run_trajectory(load_scene(path, reference.overrides))
         ref_row = Row(reference, ref_traj, errors(ref_traj, ref_traj), "reference")
         on_rung(ref_row)
@@ -284,11 +292,13 @@ def run_study(name_or_path, overrides=(), duration: float | None = None, quick: 
             if traj.completed:
                 row.errors = errors(traj, ref_traj)
             else:
-                reached = traj.t[-1] if len(traj.t) else 0.0
-                row.note = f"stopped by the {allowed:g} s budget at t = {reached:g} s"
+                projected = (f"projected {traj.wall_time * study_duration / traj.reached:.3g} s"
+                             if traj.reached > 0 else "no step completed")
+                row.note = (f"stopped by the {allowed:g} s budget at t = {traj.reached:.3g} s; "
+                            f"{projected}")
             rows.append(row)
             on_rung(row)
-    return Study(base.name, duration or base.duration, ref_row, rows)
+    return Study(base.name, study_duration, ref_row, rows)
 
 
 def table(study: Study) -> list[dict]:
@@ -298,7 +308,7 @@ def table(study: Study) -> list[dict]:
         tr = row.trajectory
         entry = {"label": row.rung.label, "integrator": tr.solver["integrator"],
                  "formulation": tr.solver["formulation"], "setting": _setting(tr.solver),
-                 "wall_time_s": tr.wall_time, "simulated_s": tr.t[-1] if len(tr.t) else 0.0,
+                 "wall_time_s": tr.wall_time, "simulated_s": tr.reached,
                  "steps": tr.statistics.get("steps", 0),
                  "force_evaluations": tr.statistics.get("force_evaluations", 0),
                  "peak_memory_bytes": tr.peak_memory, "note": row.note}
