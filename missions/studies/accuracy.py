@@ -204,7 +204,8 @@ def errors(run: Trajectory, reference: Trajectory) -> dict:
 def default_ladder(scene) -> list[Rung]:
     """Rungs relative to the scene's own ``solver.tolerance`` ``τ`` (m).
 
-    generalised-α adaptive at ``10 τ, τ, τ/10, τ/100``; fixed steps 10 ms and 2 ms;
+    generalised-α adaptive at ``10 τ, τ, τ/10, τ/100``; fixed steps 10 ms and 2 ms, each
+    with Newton's stopping test at τ and at τ/100 (a fixed step's error at τ is Newton's);
     the linear formulation at ``τ/100`` (so its error is the model's, not the
     solver's); BDF at rtol 1e-3 and 1e-5; RK45 at rtol 1e-3 (the thesis's
     ode45 default); DOP853 at rtol 1e-6. ``atol = 1e-3 rtol`` (SI units of the
@@ -213,8 +214,11 @@ def default_ladder(scene) -> list[Rung]:
     tol = scene.solver["tolerance"]
     ga = [Rung(f"alpha tol={t:.0e} m", (f"solver.tolerance={t:.3g}",))
           for t in (10 * tol, tol, tol / 10, tol / 100)]
-    fixed = [Rung(f"alpha h={h * 1e3:g} ms", ("solver.adaptive=false", f"solver.step={h!r}"))
-             for h in (1e-2, 2e-3)]
+    # A fixed step's Newton still stops at newton_tol × solver.tolerance: at the scene's τ
+    # that error, summed over 10³ steps, hides the step's own (docs/accuracy.md); τ/100 not.
+    fixed = [Rung(f"alpha h={h * 1e3:g} ms{newton}", ("solver.adaptive=false", f"solver.step={h!r}",
+                                                     f"solver.tolerance={t:.3g}"))
+             for h in (1e-2, 2e-3) for t, newton in ((tol, ""), (tol / 100, ", Newton at τ/100"))]
     linear = [Rung(f"linear tol={tol / 100:.0e} m", (f"solver.tolerance={tol / 100:.3g}",
                                                     "structure.formulation=linear"))]
     ivp = [Rung(f"{method} rtol={rtol:.0e}", (f"solver.integrator={method}", "solver.adaptive=false",

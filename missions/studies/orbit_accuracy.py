@@ -27,7 +27,6 @@ from __future__ import annotations
 import math
 import time as _time
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
@@ -275,20 +274,12 @@ def plot_rows(rows, scene_name, path) -> str:
 def main(scene_name, overrides, duration, budget, output, com_error) -> int:
     """``missions accuracy`` on an orbit scene: run, write the dataset, print the table and,
     with ``com_error`` (a length such as ``"1 mm"``), the cheapest setting within it."""
-    import sys
-
     from missions.scenario.quantities import parse_quantity
 
-    def show(row):
-        print(f"  {row['label']}: {row['wall_time_s']:.1f} s wall {row['note']}",
-              file=sys.stderr, flush=True)
-
     scene = load_scene(scene_name, overrides)
-    rows = run_orbit_study(scene_name, overrides, duration, budget=budget, on_rung=show)
-    print(format_rows(rows, scene.name))
-    path = write_study(rows, scene, output or f"{scene.name}_accuracy.nc")
-    print("wrote", path)
-    print(plot_rows(rows, scene.name, str(Path(path).with_suffix(".png"))))
+    rows = run_orbit_study(scene_name, overrides, duration, budget=budget,
+                           on_rung=work_precision.show_rung)
+    work_precision.present(rows, scene, output, format_rows, write_study, plot_rows)
     if com_error is not None:
         limit = parse_quantity(com_error, "length", file="--com-error", field=())
         print(cheapest(rows, "com_position_error", limit, scene.name))

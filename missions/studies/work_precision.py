@@ -13,9 +13,11 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 import threading
 import time as _time
 from contextlib import contextmanager
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -154,3 +156,19 @@ def plot_work_precision(rows, metric, xlabel, group, title, path, legend_title=N
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return f"wrote {path}"
+
+
+def show_rung(row) -> None:
+    """The progress line of a finished rung, on stderr."""
+    print(f"  {row['label']}: {row['wall_time_s']:.1f} s wall {row['note']}", file=sys.stderr,
+          flush=True)
+
+
+def present(rows, scene, output, format_rows, write_study, plot_rows) -> str:
+    """Print a study's table, write its dataset (``output``, default ``NAME_accuracy.nc``)
+    and its plot beside it (``.png``), saying what was written; returns the dataset path."""
+    print(format_rows(rows, scene.name))
+    path = write_study(rows, scene, output or f"{scene.name}_accuracy.nc")
+    print("wrote", path)
+    print(plot_rows(rows, scene.name, str(Path(path).with_suffix(".png"))))
+    return path
