@@ -65,7 +65,7 @@ class AlphaSettings:
     max_step: float = np.inf
     newton_tol: float = 1e-2
     newton_max_iter: int = 30
-    refresh_after: int = 8
+    refresh_after: int = 3
     contraction: float = 0.5
     geometric_stiffness: str = "axial"
     linear_solver: str = DEFAULT_SOLVER

@@ -34,11 +34,30 @@ Three models, by name in :data:`MASS_MODELS` (default :data:`DEFAULT_MASS_MODEL`
     frame), translational lumping a lower one (−5.6 %).  ``μ = 1/3`` sits between
     them; see ``docs/modelling.md`` (Mass models) for the measured errors.
 
+    **Nodal first moment.**  The Hermite translation–rotation coupling (blocks
+    ``∓c [r]×`` on ``(u_a, θ_a), (u_b, θ_b)`` and ``±d [r]×`` on ``(u_a, θ_b), (u_b, θ_a)``,
+    ``c = 11 m L/210``, ``d = 13 m L/420``) gives the nodal spins a net linear
+    momentum ``(c + d) r × (ω_b − ω_a)``, ``c + d = m L/12``: the first moment of
+    the cubic's rotational shape functions.  Its symmetric part ``(c + d)/2`` is
+    lumped (dropped); the part ``e = (c − d)/2`` that couples the spins to the
+    chord's relative velocity ``v_b − v_a`` is kept.  Then ``M(r)`` times a uniform
+    translation is the nodal mass shares ``m_i`` with no moments, the linear
+    momentum is ``Σ m_i v_i`` and the centre of mass is ``Σ m_i x_i / Σ m_i`` in
+    every state, as the orbit coupling, the COM-centred structure frame and the
+    integrator's rigid split assume; and generalised-α keeps it exactly (the sum of
+    the translational residuals is ``Σ m_i ä_i − Σ f_ext``, linear in the unknowns).
+    With the full coupling the momentum ``Σ m_i v_i + (c + d) Σ r × (ω_b − ω_a)``
+    changes by the Newmark quadrature error of its second part (6.5e-4 of an
+    impulse on an inflated 2×2×2 lattice).  The first frequencies move by ≤ 0.9 %
+    (docs/modelling.md, "Mass models").
+
 ``lumped``
     Diagonal: half of each element's mass and an isotropic rotary inertia ``m J/(2A)``
     per node (:func:`structure.beams.lumped_mass`).  Objective, no gyroscopic term,
-    exact momentum conservation; its rotary inertia is far too large for the
-    thick inflated cells (first frequencies 18–36 % low).
+    exact momentum conservation, the cheapest; its rotary inertia is far too large
+    for the thick inflated cells (first frequencies 16–24 % low).  No diagonal
+    mass reaches 3 %: with the translations lumped the first frequency is
+    5.3–5.6 % low whatever the rotary inertia (measured from 0.05 to 1 × ``m L²/105``).
 
 ``consistent``
     The consistent mass (:func:`structure.beams.consistent_mass`) in the *initial*
@@ -58,7 +77,8 @@ from .errors import InvalidInput
 TRANSLATIONAL_LUMPING = 1.0 / 3.0
 
 
-def axis_mass_coefficients(p: SectionProperties, lumping: float = TRANSLATIONAL_LUMPING):
+def axis_mass_coefficients(p: SectionProperties, lumping: float = TRANSLATIONAL_LUMPING,
+                           nodal_first_moment: bool = True):
     """Coefficients ``(α, β, γ)``, each ``(e, 4, 4)``, of the element mass blocks
     ``M_ij = α_ij I + β_ij r rᵀ + γ_ij [r]×`` between the nodal vectors
     ``(v_a, ω_a, v_b, ω_b)`` (kg, kg m, kg m²).
@@ -68,7 +88,10 @@ def axis_mass_coefficients(p: SectionProperties, lumping: float = TRANSLATIONAL_
     ``1/3, 1/6`` of ``m``; translation–rotation ``11 L/210, 13 L/420`` of ``m``; bending
     rotary ``L²/105, −L²/140``; torsion ``J/A (1/3, 1/6)``.  Lumped part: ``m/2`` per
     node on the translations, the diagonal bending rotary inertia ``m L²/105``, the
-    same torsion.  Blended with weight ``lumping`` on the lumped part.
+    same torsion.  Blended with weight ``lumping`` on the lumped part.  With
+    ``nodal_first_moment`` the coupling's net-momentum part is lumped (module
+    docstring): ``c, d → (c − d)/2, −(c − d)/2``; without it, ``lumping = 0`` is
+    Eq. 11.42 itself.
     """
     if not 0.0 <= lumping <= 1.0:
         raise InvalidInput(f"lumping = {lumping}: must lie in [0, 1]")
@@ -96,6 +119,8 @@ def axis_mass_coefficients(p: SectionProperties, lumping: float = TRANSLATIONAL_
     # (u_a, θ_b) = (θ_a, u_b) = d [r]x (Hermite cubics, local y/z entries ±11L/210, ±13L/420)
     c = (1 - mu) * m * L * 11 / 210
     d = (1 - mu) * m * L * 13 / 420
+    if nodal_first_moment:
+        c, d = (c - d) / 2, -(c - d) / 2
     for i, j, g in ((0, 1, -c), (2, 3, c), (0, 3, d), (1, 2, d)):
         gamma[:, i, j] = g
         gamma[:, j, i] = -g
@@ -326,12 +351,8 @@ class InitialAxesConsistentMass(_ConstantMass):
 
 #: Mass models by name.
 MASS_MODELS = {cls.name: cls for cls in (CorotationalMass, LumpedMass, InitialAxesConsistentMass)}
-#: The default stays the lumped mass for now: the corotational mass meets its element-level
-#: checks (frequencies within 3 % of a converged frame, objectivity, momentum), but as the
-#: default of the built-in scenes it fails three scene-level checks still to be understood
-#: (the inflated sheet is flat to 1e-4 m instead of 1e-6 m, an impulse's momentum is kept to
-#: 6e-4 instead of 1e-12, the radial beam's COM deviation is 4.5 % off Clohessy-Wiltshire);
-#: docs/modelling.md, "Mass models".
-DEFAULT_MASS_MODEL = "lumped"
+#: The default: objective, first frequencies within 3 % of a converged frame, momentum kept
+#: to round-off (docs/modelling.md, "Mass models").
+DEFAULT_MASS_MODEL = "corotational"
 #: The objective mass model whose frequencies match a converged frame (docs/modelling.md).
 ACCURATE_MASS_MODEL = "corotational"

@@ -94,10 +94,10 @@ def reference(request):
 
 def test_corotational_mass_gives_the_refined_frame_frequencies_within_3_percent(reference):
     shape, ref = reference
-    assert ACCURATE_MASS_MODEL == "corotational"
+    assert ACCURATE_MASS_MODEL == "corotational" == DEFAULT_MASS_MODEL
     _, _, model = cell_structure(shape, mass_model=ACCURATE_MASS_MODEL)
     f = natural_modes(model, count=3).frequencies_hz
-    # measured: cell +1.4, +1.4, +2.3 %; 3x3x2 lattice -1.3, -1.3, -1.0 %
+    # measured: cell +2.3, +2.3, +2.3 %; 3x3x2 lattice -1.1, -1.2, -0.9 %
     assert np.all(np.abs(f / ref - 1.0) < 0.03)
 
 
@@ -120,8 +120,47 @@ def test_corotational_mass_without_lumping_is_the_consistent_mass_in_the_element
     for k in range(4):
         T[:, 3 * k:3 * k + 3, 3 * k:3 * k + 3] = np.swapaxes(frame.element_frame0, 1, 2)
     expected = np.einsum("eji,ejk,ekl->eil", T, consistent_mass(p), T)
-    blocks = axis_mass_blocks(axis_mass_coefficients(p, 0.0), frame.element_frame0[:, :, 0])
+    blocks = axis_mass_blocks(axis_mass_coefficients(p, 0.0, nodal_first_moment=False),
+                              frame.element_frame0[:, :, 0])
     assert np.abs(blocks - expected).max() < 1e-14 * np.abs(expected).max()
+
+
+def test_uniform_field_accelerates_the_default_mass_uniformly_in_any_state():
+    # Equivalence principle: nodal loads m_i g (the nodal mass shares) on a free body give every
+    # node the acceleration g and no spin.  So M(q) times a uniform translation is (m_i, 0) in a
+    # deformed state too, the linear momentum of p = M(q) v is Σ m_i v_i and the centre of mass is
+    # Σ m_i x_i / Σ m_i (structure/mass.py, "nodal first moment"); the full consistent coupling
+    # gives the spins the momentum (m L/12) r × (ω_b − ω_a) and fails this.
+    _, _, model = cell_structure((2, 2, 1), mass_model=DEFAULT_MASS_MODEL)
+    state = deformed_moving_state(model, seed=7)
+    m = model.nodal_masses(0.0)
+    unit = np.zeros((model.frame.n_nodes, 6))
+    unit[:, 2] = 1.0
+    Mu = (model.mass_matrix(0.0, state) @ unit.ravel()).reshape(-1, 6)
+    assert np.abs(Mu[:, 2] - m).max() < 1e-13 * m.max()
+    assert np.abs(Mu[:, [0, 1, 3, 4, 5]]).max() < 1e-13 * m.max()
+    momentum, _ = model.momenta(0.0, state)
+    assert np.abs(momentum - m @ state.v[:, :3]).max() < 1e-13 * np.abs(momentum).max()
+
+
+def test_impulse_on_a_free_cell_keeps_the_momentum_of_the_default_mass():
+    # An impulse J on one node of a free, undamped inflated cell: the linear momentum of
+    # p = M(q) v is J ever after (Newton's third law), to round-off, while the cell vibrates
+    # and spins (rho_inf = 1, 200 steps of a tenth of the first period).
+    _, _, model = cell_structure((1, 1, 1), mass_model=DEFAULT_MASS_MODEL)
+    f1 = natural_modes(model, count=1).frequencies_hz[0]
+    state = model.initial_state()
+    J = np.array([0.01, 0.0, -0.02])
+    dv = spla.spsolve(model.mass_matrix(0.0, state).tocsc(), np.r_[J, np.zeros(6 * len(state.x) - 3)])
+    state.v += dv.reshape(-1, 6)
+    ga = GeneralizedAlpha(model, AlphaSettings(rho_inf=1.0, step=0.1 / f1, adaptive=False), state=state)
+    spin = []
+    for _ in range(200):
+        ga.step(np.inf)
+        momentum, angular = model.momenta(ga.t, ga.state)
+        assert np.abs(momentum - J).max() < 1e-12 * np.abs(J).max()
+        spin.append(np.abs(ga.state.v[:, 3:]).max())
+    assert max(spin) > 1e-3                # the spins move: the test is not a rigid translation
 
 
 def deformed_moving_state(model, seed=3):
