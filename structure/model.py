@@ -195,10 +195,18 @@ class StructuralModel:
 
     def nodal_masses(self, t: float) -> np.ndarray:
         """Translational mass share of each node (kg): the x momentum of each node when the
-        whole frame translates at 1 m/s along x, in the initial geometry."""
-        unit = np.zeros(self.frame.n_dof)
-        unit[0::6] = 1.0
-        return (self.mass_matrix(t) @ unit)[0::6]
+        whole frame translates at 1 m/s along x.
+
+        Half of each element's mass at each of its end nodes, ``Σ m_e/2``: the row sums of
+        every model's translational blocks are ``m/2`` (lumped ``1/2``; consistent
+        ``13/35 + 9/70`` transverse, ``1/3 + 1/6`` axial), and the corotational mass's
+        translation–rotation coupling has no net part (:mod:`structure.mass`, nodal first
+        moment), so this holds in every configuration.  Computed without the mass matrix:
+        the orbit coupling asks for it at every coupling time and sample.
+        """
+        frame = self.frame
+        half = np.tile(0.5 * np.asarray(self.sections(t).mass, dtype=float), 2)
+        return np.bincount(frame.element_nodes.T.ravel(), weights=half, minlength=frame.n_nodes)
 
     # -- internal forces ---------------------------------------------------------------
     def kinematics(self, state: State):

@@ -143,6 +143,21 @@ def test_uniform_field_accelerates_the_default_mass_uniformly_in_any_state():
     assert np.abs(momentum - m @ state.v[:, :3]).max() < 1e-13 * np.abs(momentum).max()
 
 
+@pytest.mark.parametrize("mass", list(MASS_MODELS))
+def test_nodal_masses_are_every_models_momentum_of_a_uniform_translation(mass):
+    # StructuralModel.nodal_masses (half of each element's mass per end node, without the
+    # mass matrix) against the definition: the x momentum of each node of M(q) times a
+    # uniform unit x velocity, in a deformed configuration; they sum to the frame's mass.
+    _, cells, model = cell_structure((2, 1, 1), mass_model=mass)
+    state = deformed_moving_state(model, seed=9)
+    unit = np.zeros(model.frame.n_dof)
+    unit[0::6] = 1.0
+    expected = (model.mass_matrix(0.0, state) @ unit)[0::6]
+    m = model.nodal_masses(0.0)
+    assert np.abs(m - expected).max() < 1e-13 * expected.max()
+    assert m.sum() == pytest.approx(model.sections(0.0).mass.sum(), rel=1e-14)
+
+
 def test_impulse_on_a_free_cell_keeps_the_momentum_of_the_default_mass():
     # An impulse J on one node of a free, undamped inflated cell: the linear momentum of
     # p = M(q) v is J ever after (Newton's third law), to round-off, while the cell vibrates
