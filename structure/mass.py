@@ -32,7 +32,7 @@ Three models, by name in :data:`MASS_MODELS` (default :data:`DEFAULT_MASS_MODEL`
     element per edge is a Rayleigh–Ritz upper bound of the edge's frequencies
     (+4.6 % for the first mode of an inflated cell, measured against a refined
     frame), translational lumping a lower one (−5.6 %).  ``μ = 1/3`` sits between
-    them; see ``docs/modelling.md`` (Mass models) for the measured errors.
+    them; see ``docs/modelling.md`` (Mass) for the measured errors.
 
     **Nodal first moment.**  The Hermite translation–rotation coupling (blocks
     ``∓c [r]×`` on ``(u_a, θ_a), (u_b, θ_b)`` and ``±d [r]×`` on ``(u_a, θ_b), (u_b, θ_a)``,
@@ -48,20 +48,26 @@ Three models, by name in :data:`MASS_MODELS` (default :data:`DEFAULT_MASS_MODEL`
     the translational residuals is ``Σ m_i ä_i − Σ f_ext``, linear in the unknowns).
     With the full coupling the momentum ``Σ m_i v_i + (c + d) Σ r × (ω_b − ω_a)``
     changes by the Newmark quadrature error of its second part (6.5e-4 of an
-    impulse on an inflated 2×2×2 lattice).  The first frequencies move by ≤ 0.9 %
-    (docs/modelling.md, "Mass models").
+    impulse on an inflated 2×2×2 lattice).  The first frequencies move by ≤ 0.9 %.
+
+    Measured (docs/modelling.md, "Mass"): first three elastic frequencies +2.3 % of a
+    converged refined-edge frame for a single inflated cell, −0.9 to −1.2 % for a 3×3×2
+    lattice; 1.12× (first 2 s of ``inflate_sheet``) and 1.18× (``leo_beam_x``) the run
+    time of ``lumped``.
 
 ``lumped``
     Diagonal: half of each element's mass and an isotropic rotary inertia ``m J/(2A)``
     per node (:func:`structure.beams.lumped_mass`).  Objective, no gyroscopic term,
     exact momentum conservation, the cheapest; its rotary inertia is far too large
-    for the thick inflated cells (first frequencies 16–24 % low).  No diagonal
-    mass reaches 3 %: with the translations lumped the first frequency is
-    5.3–5.6 % low whatever the rotary inertia (measured from 0.05 to 1 × ``m L²/105``).
+    for the thick inflated cells (first frequency −24 % for a cell, −20 % for a 3×3×2
+    lattice).  No diagonal mass reaches 3 %: with the translations lumped the first
+    frequency is 5.3–5.6 % low whatever the rotary inertia (measured from 0.05 to
+    1 × ``m L²/105``).
 
 ``consistent``
     The consistent mass (:func:`structure.beams.consistent_mass`) in the *initial*
-    element axes, constant: accurate for small motions, not objective.
+    element axes, constant: accurate for small motions (first frequency +4.6 % for a
+    cell, +1.3 % for a 3×3×2 lattice), not objective.
 """
 
 from __future__ import annotations
@@ -352,7 +358,7 @@ class InitialAxesConsistentMass(_ConstantMass):
 #: Mass models by name.
 MASS_MODELS = {cls.name: cls for cls in (CorotationalMass, LumpedMass, InitialAxesConsistentMass)}
 #: The default: objective, first frequencies within 3 % of a converged frame, momentum kept
-#: to round-off (docs/modelling.md, "Mass models").
+#: to round-off (docs/modelling.md, "Mass").
 DEFAULT_MASS_MODEL = "corotational"
 #: The objective mass model whose frequencies match a converged frame (docs/modelling.md).
 ACCURATE_MASS_MODEL = "corotational"

@@ -68,7 +68,9 @@ def test_radial_beam_librates_with_period_t_over_root_3():
     scene = load_scene("leo_beam_x_rsw", [
         "structure.cells=[40, 1, 1]", 'structure.material.youngs_modulus="400 GPa"',
         'orbit.attitude_offset=["0 deg", "0 deg", "2 deg"]', 'scene.duration="4000 s"',
-        'scene.output_interval="20 s"', "effects.extended_body=false"])
+        'scene.output_interval="20 s"', "effects.extended_body=false",
+        # the expected period below adds the lumped mass's isotropic nodal rotary inertia j
+        'structure.mass="lumped"'])
     sim, rec = run(scene)
     pitch = samples(rec, "attitude_rsw_angles")[:, 2]
     t = rec.times
