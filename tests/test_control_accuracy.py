@@ -38,17 +38,20 @@ def rows():
 
 def test_dynamic_errors_fall_as_the_tolerance_tightens(rows):
     """Against the reference (dynamic at 1e-9 m, a refined reference): the final shape error
-    falls at least 2.5× per decade of tolerance from 1e-5 to 1e-7 m (measured 3.7× and
-    4.6×: 1.28e-5, 3.42e-6, 7.46e-7 m), and so does the focal-spot error (measured 3.4× and
-    4.7×).  Static settling after 3 cycles is off the dynamic reference by the quasi-static
-    error, 2.9e-5 m — more than 10× the dynamic error at 1e-7 m (measured 39×)."""
+    falls at least 2.5× per decade of tolerance from 1e-5 to 1e-7 m (measured 5.8× and
+    4.2×: 4.99e-6, 8.62e-7, 2.07e-7 m), and so does the focal-spot error (measured 4.7× and
+    4.4×).  Static settling after 3 cycles is off the dynamic reference by the quasi-static
+    error — the vibration each gas step leaves at the end of its 1 s period — 5.4e-7 m,
+    more than twice the dynamic error at 1e-7 m (measured 2.6×).  (With the lumped mass,
+    whose rotary inertia lowers the frame's frequencies and so the stiffness damping
+    β ω², it was 2.9e-5 m, 39× the dynamic error: docs/accuracy.md.)"""
     ref, static, d5, d6, d7, _ = rows
     assert ref["final_shape_error"] < 1e-12 and ref["focal_spot_error"] == 0.0
     for loose, tight in ((d5, d6), (d6, d7)):
         assert loose["final_shape_error"] > 2.5 * tight["final_shape_error"]
         assert loose["focal_spot_error"] > 2.5 * tight["focal_spot_error"]
     assert d7["final_shape_error"] < 2e-6
-    assert static["final_shape_error"] > 10 * d7["final_shape_error"]
+    assert static["final_shape_error"] > 2 * d7["final_shape_error"]
     assert static["settle"] == "static" and d5["settle"] == "dynamic"
 
 
@@ -92,8 +95,8 @@ def test_cheapest_line_names_the_fastest_rung_within_the_error(rows):
     line = cheapest(rows, limit, "dish")
     good = [r for r in rows[1:] if r["final_shape_error"] <= limit]
     best = min(good, key=lambda r: r["wall_time_s"])
-    assert line == (f"for 1e-05 m final shape error on dish: {best['label']} (dynamic) — "
-                    f"{best['wall_time_s']:.1f} s")
+    assert line == (f"for 1e-05 m final shape error on dish: {best['label']} ({best['settle']}) "
+                    f"— {best['wall_time_s']:.1f} s")
     assert cheapest(rows, 1e-12, "dish") == "no setting reaches 1e-12 m final shape error on dish"
 
 

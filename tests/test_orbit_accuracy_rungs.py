@@ -107,7 +107,7 @@ def test_mass_rung_is_the_accurate_model_or_else_the_lumped_one():
         ladder = default_orbit_ladder(load_scene("leo_beam_x", overrides))
         return [o for r in ladder for o in r.overrides if o.startswith("structure.mass=")], ladder
 
-    found, ladder = mass_rungs([])
+    found, ladder = mass_rungs(['structure.mass="lumped"'])
     assert found == [f'structure.mass="{ACCURATE_MASS_MODEL}"']
     assert isinstance(ladder[-1], ThesisRung)
     assert mass_rungs([f'structure.mass="{ACCURATE_MASS_MODEL}"'])[0] == ['structure.mass="lumped"']
