@@ -3,7 +3,9 @@
     python -m benchmarks [--quick] [--sizes 5 11 21 41] [--no-write]
 
 Every figure is a ratio against a baseline measured in the same run (see
-:mod:`benchmarks.structure_speed`).  ``--quick`` shortens the runs (a smoke test).
+:mod:`benchmarks.structure_speed`; the Exudyn rows of :mod:`benchmarks.bench_exudyn`
+against Exudyn, skipped when the optional ``bench`` extra is not installed).  ``--quick``
+shortens the runs (a smoke test).
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import os
 import platform
 from pathlib import Path
 
+from benchmarks.bench_exudyn import exudyn_table
 from benchmarks.structure_speed import fixed_step_table, scaling_table
 
 README = Path(__file__).with_name("README.md")
@@ -48,6 +51,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     steps, repeats, span = (20, 1, 0.05) if args.quick else (100, 5, 0.5)
     rows = fixed_step_table(steps=steps, repeats=repeats)
+    rows += exudyn_table(steps=steps, repeats=min(repeats, 3))
     rows += scaling_table(tuple(args.sizes), span=span)
     load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
     text = (f"{BEGIN}\nLatest run: {datetime.date.today()}, {os.cpu_count()} CPUs, {cpu_model()}, "
