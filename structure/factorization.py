@@ -7,16 +7,20 @@ ordering and symbolic analysis depend on the frame alone.  Solvers, by name in
 
 ``auto`` (default)
     ``pardiso`` for at least :data:`PARDISO_MIN_DOF` free DOF where ``pypardiso`` is
-    installed, else ``superlu``: on small matrices SuperLU's solve is faster
-    (2,592 DOF, one thread: PARDISO factorises 8× faster but solves 2× slower, and
-    modified Newton solves far more often than it factorises; at 8,712 DOF it
-    factorises 9–13× faster and solves as fast).
+    installed, else ``superlu``.  Measured on the sheets' Newton matrices, one thread
+    (refactorisation / solve, ms): 648 DOF, SuperLU 9–12 / 0.045, PARDISO 0.75 / 0.06;
+    2,592 DOF, 59 / 0.6–0.8 against 8–12 / 0.2–0.5; 8,712 DOF, 330 / 2.2 against 20 / 1.7.
+    Below about a thousand DOF both take well under a millisecond to solve and SuperLU
+    avoids PARDISO's one-time start-up (0.3 s per process, loading MKL).
 
 ``pardiso``
     Sparse Cholesky (``LLᵀ``, supernodal, nested-dissection ordering) of Intel MKL
     PARDISO (Schenk & Gärtner 2004) through ``pypardiso``: the symbolic analysis
     (PARDISO phase 11) runs once per pattern, every later matrix is only refactorised
-    numerically (phase 22).  A matrix that is not positive definite (PARDISO error
+    numerically (phase 22).  No iterative refinement (``iparm[7] = 0``): a Cholesky factor
+    of a positive-definite matrix has no perturbed pivots to correct, and MKL's two
+    default refinement steps made each solve 3–4× dearer for a residual already at
+    round-off (2,592 DOF: 1.4–1.7 ms against 0.3–0.5 ms, residual 3e-15 either way).  A matrix that is not positive definite (PARDISO error
     −4: a stiffness softened past the mass term, a buckling structure) is handed to
     SuperLU instead.  Measured on the 41×41×2 sheet's matrix (31,752 DOF):
     analysis 0.65 s, refactorisation 0.6–0.7 s, 7.4 M factor nonzeros, against
@@ -30,7 +34,11 @@ ordering and symbolic analysis depend on the frame alone.  Solvers, by name in
 
 from __future__ import annotations
 
+import copy
 import ctypes
+import glob
+import os
+import sys
 
 import numpy as np
 import scipy.sparse as sp
@@ -47,7 +55,7 @@ except ImportError:                    # pragma: no cover - depends on the platf
 SOLVERS = ("auto", "pardiso", "superlu")
 DEFAULT_SOLVER = "auto"
 #: Free DOF from which ``auto`` takes PARDISO.
-PARDISO_MIN_DOF = 5_000
+PARDISO_MIN_DOF = 1_000
 #: Threads of PARDISO (MKL's PARDISO domain only).  One: on a shared 2-core machine more
 #: threads spin against the other processes and the BLAS of the rest of the step (21×21×2
 #: sheet, 0.3 s of inflation: 3.2 s with MKL's default two threads, 1.5 s with one; the
@@ -58,6 +66,48 @@ _MKL_DOMAIN_PARDISO = 4
 #: PARDISO matrix type of a real symmetric positive-definite matrix, and its
 #: error code for a matrix that is not (Intel oneMKL reference, ``pardiso``).
 _SPD, _NOT_POSITIVE_DEFINITE = 2, -4
+
+
+_HANDLE_TEMPLATE = None
+#: pypardiso's setting for the path of MKL's runtime library (it searches when unset).
+_MKL_RUNTIME_VARIABLE = "PYPARDISO_MKL_RT"
+
+
+def _with_mkl_runtime(build):
+    """``build()`` with ``PYPARDISO_MKL_RT`` naming MKL's runtime in this environment's
+    ``lib`` (where the ``mkl`` wheel installs ``libmkl_rt.so.*``), unless it is set
+    already or no such file exists (pypardiso then searches as usual)."""
+    if _MKL_RUNTIME_VARIABLE in os.environ:
+        return build()
+    found = sorted(glob.glob(os.path.join(sys.prefix, "lib", "libmkl_rt.so*")), key=len)
+    if not found:
+        return build()
+    os.environ[_MKL_RUNTIME_VARIABLE] = found[0]
+    try:
+        return build()
+    finally:
+        del os.environ[_MKL_RUNTIME_VARIABLE]
+
+
+def pardiso_handle():
+    """A fresh PARDISO solver state (a ``pypardiso.PyPardisoSolver`` with its own internal
+    pointers, ``iparm`` and permutation) on the MKL library loaded once per process.
+
+    ``PyPardisoSolver()`` looks for the library anew each time it is built
+    (``ctypes.util.find_library`` and a recursive glob of the environment's ``lib``: 0.3 s
+    on an idle machine, 1.1 s on a loaded one, for every integrator of a large model);
+    the copies share the first one's library handle and start from zeroed state, and the
+    first is pointed at the runtime the ``mkl`` wheel installs (:func:`_with_mkl_runtime`,
+    4 ms).
+    """
+    global _HANDLE_TEMPLATE
+    if _HANDLE_TEMPLATE is None:
+        _HANDLE_TEMPLATE = _with_mkl_runtime(lambda: pypardiso.PyPardisoSolver(mtype=_SPD))
+    handle = copy.copy(_HANDLE_TEMPLATE)
+    handle.pt = np.zeros_like(_HANDLE_TEMPLATE.pt)
+    handle.iparm = np.zeros_like(_HANDLE_TEMPLATE.iparm)
+    handle.perm = np.zeros_like(_HANDLE_TEMPLATE.perm)
+    return handle
 
 
 class FreePattern:
@@ -117,13 +167,16 @@ class NewtonFactorization:
         """PARDISO ``LLᵀ``: analysis once, numeric refactorisation afterwards; False if
         the matrix is not positive definite."""
         if self._pardiso is None:
-            self._pardiso = pypardiso.PyPardisoSolver(mtype=_SPD)
+            self._pardiso = pardiso_handle()
             self._pardiso.libmkl.MKL_Domain_Set_Num_Threads(ctypes.c_int(PARDISO_THREADS),
                                                             ctypes.c_int(_MKL_DOMAIN_PARDISO))
             # 1-based CSR structure, converted once (the pattern is fixed)
             self._ia = upper.indptr.astype(np.int32) + 1
             self._ja = upper.indices.astype(np.int32) + 1
             self._call(11, upper.data, np.zeros(upper.shape[0]))
+            # no iterative refinement (module docstring); set after the analysis, which
+            # writes MKL's default (2 steps) into it
+            self._pardiso.iparm[7] = 0
             self.stats["analyses"] += 1
         try:
             self._call(22, upper.data, np.zeros(upper.shape[0]))

@@ -37,8 +37,15 @@ from .errors import IntegrationFailed, InvalidInput
 from .factorization import DEFAULT_SOLVER, SOLVERS, NewtonFactorization
 from .model import State, StructuralModel
 
-#: Steps between two comparisons of the constant-acceleration and inflation predictors.
+#: Steps between two comparisons of the constant-acceleration and inflation predictors
+#: (doubled each time a comparison confirms the last winner, up to :data:`PREDICTOR_RECHECK_MAX`).
 PREDICTOR_RECHECK = 8
+PREDICTOR_RECHECK_MAX = 64
+#: Largest growth of the step in one go, taken when the error estimate allows it (else
+#: doubling): every new step size costs a factorisation of the Newton matrix, so a run
+#: that starts far below its natural step (1 ms, growing to 32 ms on the inflating sheets)
+#: reaches it in half as many factorisations as by doubling.
+STEP_GROWTH = 4.0
 
 
 @dataclass
@@ -48,7 +55,9 @@ class AlphaSettings:
     ``step`` initial/fixed step (s); ``adaptive`` on/off; ``tolerance`` local
     displacement error per step (m); Newton stops when the correction is below
     ``newton_tol`` times ``tolerance`` (translations, m; rotations over the
-    largest element length, rad); the tangent is refactorised when a Newton
+    largest element length, rad) or, with adaptive steps, when the error left after it,
+    ``θ/(1 − θ)`` times the correction with ``θ`` the contraction observed in the step
+    (Hairer & Wanner 1996, *Solving ODEs II*, §IV.8), is; the tangent is refactorised when a Newton
     correction shrinks by less than ``contraction`` or after ``refresh_after``
     iterations; ``geometric_stiffness`` is the tangent's geometric part (``"axial"``:
     the axial-force term, enough where mass dominates the Newton matrix;
@@ -135,6 +144,8 @@ class GeneralizedAlpha:
         self.last_iterations = 0
         self._predictor_choice = None     # index of the last compared predictors' winner
         self._predictor_age = 0
+        self._predictor_interval = PREDICTOR_RECHECK
+        self._rigid_cache = None          # (mass matrix, nodal masses, rigid-mode buffer)
         self.restart()
 
     def restart(self):
@@ -207,6 +218,7 @@ class GeneralizedAlpha:
         trans[(free % 6) < 3] = True
         limit = s.newton_tol * s.tolerance
         previous = np.inf
+        theta = np.inf                      # this step's observed contraction |δ_k|/|δ_k-1|
         for it in range(1, s.newton_max_iter + 1):
             if first is not None:           # the predictor's winning evaluation
                 trial, ev, r = first
@@ -228,7 +240,9 @@ class GeneralizedAlpha:
                        np.max(np.abs(delta[~trans]), initial=0.0) * self.length_scale)
             if not np.isfinite(size) or size > 1e3 * self.length_scale:
                 return None
-            if size <= limit:
+            if it > 1 and s.adaptive:
+                theta = size / previous
+            if size <= limit or (theta < 1.0 and theta / (1.0 - theta) * size <= limit):
                 # Energies are taken from the last evaluation, one correction (< limit) earlier.
                 trial = model.displaced(self.state, dq)
                 trial.v = v1.reshape(-1, 6)
@@ -250,9 +264,11 @@ class GeneralizedAlpha:
         ``v`` from the Newmark relations.  The one with the smaller residual is taken:
         a slender stiff structure whose rest lengths grow faster than its nodes move
         is otherwise predicted in compression beyond its buckling load, and Newton
-        wanders.  The two are compared every :data:`PREDICTOR_RECHECK` steps, after a
-        rejected step and when the last step needed more than two Newton iterations;
-        in between the last winner is taken without the extra evaluation.
+        wanders.  The two are compared after :data:`PREDICTOR_RECHECK` steps (an interval
+        doubled, up to :data:`PREDICTOR_RECHECK_MAX`, each time the comparison confirms
+        the last winner), after a rejected step and when the last step needed more than
+        two Newton iterations; in between the last winner is taken without the extra
+        evaluation.
         """
         model = self.model
         v0 = self.state.v.ravel()
@@ -283,13 +299,18 @@ class GeneralizedAlpha:
         # the constant-acceleration one wins ties
         candidates = [(dq, acc1, v1), (dq_s, acc1_s, v1_s)]
         self._predictor_age += 1
-        if (self._predictor_choice is not None and self._predictor_age < PREDICTOR_RECHECK
+        if (self._predictor_choice is not None and self._predictor_age < self._predictor_interval
                 and self.last_iterations <= 2 and not self._refresh):
             return (*candidates[self._predictor_choice], None)
         self._predictor_age = 0
         runs = [evaluated(*c) for c in candidates]
-        norms = [float(np.linalg.norm(r.reshape(-1, 6)[:, :3])) for _, _, r in runs]
+        # squared norms of the force residuals, summed without BLAS (whose threads wait
+        # on the solver's on a shared machine: 10-15 ms a norm at 31,752 DOF)
+        norms = [np.einsum("ij,ij->", f, f) for f in (r.reshape(-1, 6)[:, :3] for _, _, r in runs)]
         best = int(np.argmin(norms))
+        confirmed = best == self._predictor_choice and self.last_iterations <= 2 and not self._refresh
+        self._predictor_interval = (min(2 * self._predictor_interval, PREDICTOR_RECHECK_MAX)
+                                    if confirmed else PREDICTOR_RECHECK)
         self._predictor_choice = best
         return (*candidates[best], runs[best])
 
@@ -313,23 +334,24 @@ class GeneralizedAlpha:
         if self.model.held_nodes.size:
             return self._lu.solve(-r)
         n = len(x)
-        m = M.diagonal().reshape(n, 6)[:, 0]
+        if self._rigid_cache is None or self._rigid_cache[0] is not M:
+            phi = np.zeros((n, 6, 6))
+            phi[:, range(6), range(6)] = 1.0
+            self._rigid_cache = (M, M.diagonal().reshape(n, 6)[:, 0].copy(), phi)
+        _, m, phi = self._rigid_cache
         x, Q = self.model.formulation.rigid_motion_frame(self.model.frame, self._lu_x, x, m)
         rel = x - (m[:, None] * x).sum(0) / m.sum()
-        phi = np.zeros((n, 6, 6))
-        for k in range(6):
-            phi[:, k, k] = 1.0
         # translations of the rotation modes: e_k × (x - x_c)
         phi[:, 1, 3], phi[:, 2, 3] = -rel[:, 2], rel[:, 1]
         phi[:, 0, 4], phi[:, 2, 4] = rel[:, 2], -rel[:, 0]
         phi[:, 0, 5], phi[:, 1, 5] = -rel[:, 1], rel[:, 0]
         phi = phi.reshape(6 * n, 6)
         M_phi = M @ phi
-        A = phi.T @ M_phi
-        rigid = np.linalg.solve(A, phi.T @ r)
-        rest = (r - M_phi @ rigid).reshape(n, 2, 3) @ Q          # Qᵀ on every 3-vector
-        deformation = (self._lu.solve(-rest.ravel()).reshape(n, 2, 3) @ Q.T).ravel()
-        deformation -= phi @ np.linalg.solve(A, M_phi.T @ deformation)
+        A_inv = np.linalg.inv(phi.T @ M_phi)
+        rigid = A_inv @ (phi.T @ r)
+        rest = (r - M_phi @ rigid).reshape(-1, 3) @ Q          # Qᵀ on every 3-vector
+        deformation = (self._lu.solve(-rest.ravel()).reshape(-1, 3) @ Q.T).ravel()
+        deformation -= phi @ (A_inv @ (M_phi.T @ deformation))
         return deformation - phi @ rigid / mass_factor
 
     def _error(self, a1, h):
@@ -338,11 +360,25 @@ class GeneralizedAlpha:
         return abs(self.beta - 1.0 / 6.0) * h * h * float(np.max(np.abs(da)))
 
     def _limit(self, t_end):
-        """Step size bounded by ``max_step``, ``t_end`` and the next breakpoint."""
-        h = min(self.h, self.s.max_step, t_end - self.t)
+        """Step size bounded by ``max_step``, ``t_end`` and the next breakpoint.
+
+        With adaptive steps the time to the next stop (``t_end`` or a breakpoint) is split
+        into equal steps no longer than the error-controlled one: as many steps as clipping
+        the last one would take, but one step size instead of two.  Every new step size
+        costs a factorisation of the Newton matrix, and runs that stop at every output
+        time (``inflate_sheet``: 1 s outputs, 0.82 s steps) otherwise paid two per output
+        interval (0.82 s, then the 0.18 s remainder).
+        """
+        h = min(self.h, self.s.max_step)
+        stop = t_end
         nxt = self.breakpoints[self.breakpoints > self.t + 1e-12]
         if nxt.size:
-            h = min(h, nxt[0] - self.t)
+            stop = min(stop, nxt[0])
+        remaining = stop - self.t
+        if remaining <= h:
+            return remaining
+        if self.s.adaptive:
+            return remaining / np.ceil(remaining / h * (1.0 - 1e-9))
         return h
 
     # -- public ---------------------------------------------------------------------------
@@ -371,10 +407,10 @@ class GeneralizedAlpha:
                     self.stats.rejected += 1
                     self.h = max(h * max(factor, 0.2), self.s.min_step)
                     continue
-                # Grow only by doubling and shrink only when the error asks for 30 % or
-                # more: the factorisation of S stays valid while h is unchanged.
+                # Grow only by doubling or quadrupling and shrink only when the error asks
+                # for 30 % or more: the factorisation of S stays valid while h is unchanged.
                 if factor >= 2.0:
-                    self.h = max(self.h, 2.0 * h)
+                    self.h = max(self.h, (STEP_GROWTH if factor >= STEP_GROWTH else 2.0) * h)
                 elif factor < 0.7:
                     self.h = h * max(factor, 0.5)
             break
