@@ -1,6 +1,6 @@
 """Run the benchmarks and write their table into ``benchmarks/README.md``.
 
-    python -m benchmarks [--quick] [--sizes 5 11 21 41] [--no-write]
+    python -m benchmarks [--quick] [--sizes 5 11 21 41 100] [--no-write]
 
 Every figure is a ratio against a baseline measured in the same run (see
 :mod:`benchmarks.structure_speed`; the Exudyn rows of :mod:`benchmarks.bench_exudyn`
@@ -46,16 +46,19 @@ def markdown(rows) -> str:
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="short runs (smoke test)")
-    parser.add_argument("--sizes", type=int, nargs="+", default=[5, 11, 21, 41])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[5, 11, 21, 41, 100])
     parser.add_argument("--no-write", action="store_true", help="print only")
     args = parser.parse_args(argv)
-    steps, repeats, span = (20, 1, 0.05) if args.quick else (100, 5, 0.5)
+    start_loadavg = os.getloadavg()
+    steps, repeats, span = (20, 1, 0.05) if args.quick else (100, 5, 2.0)
     rows = fixed_step_table(steps=steps, repeats=repeats)
     rows += exudyn_table(steps=steps, repeats=min(repeats, 3))
     rows += scaling_table(tuple(args.sizes), span=span)
     load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
+    start_load = ", ".join(f"{v:.1f}" for v in start_loadavg)
     text = (f"{BEGIN}\nLatest run: {datetime.date.today()}, {os.cpu_count()} CPUs, {cpu_model()}, "
-            f"Python {platform.python_version()}, load average at the end {load}. Baseline: the "
+            f"Python {platform.python_version()}, load average (1, 5, 15 min) at the start "
+            f"{start_load}, at the end {load}. Baseline: the "
             f"NumPy kernel and SuperLU (the code before issue 8), same run, interleaved.\n\n"
             f"{markdown(rows)}\n{END}")
     print(text)

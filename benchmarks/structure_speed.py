@@ -3,7 +3,8 @@ rest lengths, and the scaling with the sheet size (a benchmark, not a test).
 
 Every figure is a ratio against a baseline measured in the same run, interleaved
 (A B A B ...) so the load of a shared machine hits both alike; the best of the
-repeats is kept.  The baseline is the previous path of the code: the vectorised
+repeats is kept.  The scaling runs also report their CPU time: on a machine shared with
+other jobs the wall time exceeds it by the time the process waited for a core.  The baseline is the previous path of the code: the vectorised
 NumPy corotational kernel and SuperLU (``kernel="numpy"``, ``linear_solver="superlu"``).
 
 The sheets are the silicone cells of ``inflate_sheet`` (E = 1.5 MPa, ν = 0.49,
@@ -120,10 +121,11 @@ n, span, kernel, solver = int(sys.argv[1]), float(sys.argv[2]), sys.argv[3], sys
 model = sheet(n, gas=[Inflation(None, INFLATED, 0.0, 4.0)], initial_gas=0.0, kernel=kernel)
 ga = GeneralizedAlpha(model, AlphaSettings(step=1e-3, tolerance=1e-3, linear_solver=solver))
 ga.step(1e-3)
-start = time.perf_counter()
+start, cpu = time.perf_counter(), time.process_time()
 ga.advance(span)
-wall = time.perf_counter() - start
+wall, cpu = time.perf_counter() - start, time.process_time() - cpu
 print(json.dumps({"dof": model.frame.n_dof, "wall_per_s": wall / (span - 1e-3),
+                  "cpu_per_s": cpu / (span - 1e-3),
                   "steps": ga.stats.steps, "factorizations": ga.stats.factorizations,
                   "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
 """
@@ -135,33 +137,50 @@ def scaling_run(n, span, kernel, solver):
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def scaling_table(sizes=(5, 11, 21, 41), span=0.5, repeats=2):
+#: Largest sheet run with the baseline too: SuperLU makes the 41×41×2 baseline take minutes
+#: and the 100×100×2 one 7 min and 5.4 GB (issue 8), beyond a shared 2-core machine.
+BASELINE_MAX_N = 21
+#: Sheets from this size are run once (a few minutes each), smaller ones ``repeats`` times.
+SINGLE_RUN_N = 41
+
+
+def scaling_table(sizes=(5, 11, 21, 41, 100), span=2.0, repeats=2):
     """Adaptive generalised-α (tolerance 1 mm) over the first ``span`` s of the inflation of
     n×n×2 sheets from the stowed state (the ``inflate_sheet`` schedule: 4 s linear), each
-    in a fresh process (peak RSS its own), new path and baseline interleaved, the best of
-    ``repeats``; the cost exponents are least-squares fits of log(s per simulated s) on
-    log(DOF)."""
+    in a fresh process (peak RSS its own), new path and baseline (up to
+    :data:`BASELINE_MAX_N`) interleaved, the best of ``repeats`` (one run from
+    :data:`SINGLE_RUN_N`); the cost exponents are least-squares fits of log(s per simulated
+    s) on log(DOF)."""
     rows, new, base = [], [], []
     for n in sizes:
         runs = {"baseline": [], "new": []}
-        for _ in range(repeats):
-            runs["baseline"].append(scaling_run(n, span, "numpy", "superlu"))
+        for _ in range(repeats if n < SINGLE_RUN_N else 1):
+            if n <= BASELINE_MAX_N:
+                runs["baseline"].append(scaling_run(n, span, "numpy", "superlu"))
             runs["new"].append(scaling_run(n, span, "compiled", "auto"))
-        b, c = (min(runs[k], key=lambda r: r["wall_per_s"]) for k in ("baseline", "new"))
-        base.append(b)
+        c = min(runs["new"], key=lambda r: r["wall_per_s"])
         new.append(c)
-        rows.append((f"{n}×{n}×2 ({c['dof']} DOF), first {span} s of inflation", c["wall_per_s"],
-                     f"{c['wall_per_s'] / b['wall_per_s']:.2f}",
-                     f"s per simulated s (baseline {b['wall_per_s']:.2f}); peak {c['peak_mb']:.0f} MB "
-                     f"(baseline {b['peak_mb']:.0f}); steps/factorisations {c['steps']}/"
-                     f"{c['factorizations']} (baseline {b['steps']}/{b['factorizations']})"))
-    dof = np.log([r["dof"] for r in new])
+        details = (f"s per simulated s (CPU {c['cpu_per_s']:.2f}); {c['wall_per_s'] * span:.1f} s "
+                   f"for the {span:g} s; peak "
+                   f"{c['peak_mb']:.0f} MB; steps/factorisations {c['steps']}/{c['factorizations']}")
+        ratio = ""
+        if runs["baseline"]:
+            b = min(runs["baseline"], key=lambda r: r["wall_per_s"])
+            base.append(b)
+            ratio = f"{c['wall_per_s'] / b['wall_per_s']:.2f}"
+            details += (f" (baseline {b['wall_per_s']:.2f} s/s, {b['peak_mb']:.0f} MB, "
+                        f"{b['steps']}/{b['factorizations']})")
+        if n == 100:
+            details += "; target: under 90 s and 2 GB"
+        rows.append((f"{n}×{n}×2 ({c['dof']} DOF), first {span:g} s of inflation", c["wall_per_s"],
+                     ratio, details))
     for label, runs in (("new path", new), ("baseline", base)):
-        slope = np.polyfit(dof, np.log([r["wall_per_s"] for r in runs]), 1)[0]
-        rows.append((f"cost exponent against DOF, {label}, n = {sizes[0]}…{sizes[-1]}", None,
-                     f"{slope:.2f}", "target ≤ 1.15 (11…100)"))
-        if len(sizes) > 2:
-            slope = np.polyfit(dof[1:], np.log([r["wall_per_s"] for r in runs[1:]]), 1)[0]
-            rows.append((f"cost exponent against DOF, {label}, n = {sizes[1]}…{sizes[-1]}", None,
-                         f"{slope:.2f}", ""))
+        dof = np.log([r["dof"] for r in runs])
+        cost = np.log([r["wall_per_s"] for r in runs])
+        for first in (0, 1):
+            if len(runs) - first >= 2:
+                slope = np.polyfit(dof[first:], cost[first:], 1)[0]
+                n0, n1 = sizes[first], sizes[len(runs) - 1]
+                rows.append((f"cost exponent against DOF, {label}, n = {n0}…{n1}", None,
+                             f"{slope:.2f}", "target ≤ 1.15 (11…100)" if first else ""))
     return rows
