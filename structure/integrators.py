@@ -41,11 +41,6 @@ from .model import State, StructuralModel
 #: (doubled each time a comparison confirms the last winner, up to :data:`PREDICTOR_RECHECK_MAX`).
 PREDICTOR_RECHECK = 8
 PREDICTOR_RECHECK_MAX = 64
-#: Largest growth of the step in one go, taken when the error estimate allows it (else
-#: doubling): every new step size costs a factorisation of the Newton matrix, so a run
-#: that starts far below its natural step (1 ms, growing to 32 ms on the inflating sheets)
-#: reaches it in half as many factorisations as by doubling.
-STEP_GROWTH = 4.0
 
 
 @dataclass
@@ -407,10 +402,13 @@ class GeneralizedAlpha:
                     self.stats.rejected += 1
                     self.h = max(h * max(factor, 0.2), self.s.min_step)
                     continue
-                # Grow only by doubling or quadrupling and shrink only when the error asks
-                # for 30 % or more: the factorisation of S stays valid while h is unchanged.
+                # Grow only by doubling and shrink only when the error asks for 30 % or
+                # more: the factorisation of S stays valid while h is unchanged.  (Growing
+                # by four when the estimate allowed it saved one factorisation on the
+                # inflating sheets but doubled the rejected steps of the deploying
+                # leo_beam_x: 365 became 623 in its first 120 s.)
                 if factor >= 2.0:
-                    self.h = max(self.h, (STEP_GROWTH if factor >= STEP_GROWTH else 2.0) * h)
+                    self.h = max(self.h, 2.0 * h)
                 elif factor < 0.7:
                     self.h = h * max(factor, 0.5)
             break
