@@ -112,7 +112,9 @@ def pardiso_handle():
 
 class FreePattern:
     """The upper triangle of the free-DOF block of a :class:`SparsePattern`: CSR
-    structure (fixed) and the positions of its entries in the full pattern's data."""
+    structure (fixed) and the positions of its entries in the full pattern's data; and
+    the whole free block (CSC) with the upper triangle's positions mirrored below the
+    diagonal, so both are gathered from the data in one indexing each."""
 
     def __init__(self, pattern, free):
         n = pattern.n_dof
@@ -123,10 +125,21 @@ class FreePattern:
         self.take = block.data.astype(np.int64) - 1
         self.indptr, self.indices = block.indptr, block.indices
         self.shape = block.shape
+        mirrored = (block + sp.triu(block, k=1, format="csr").T).tocsc()
+        mirrored.sort_indices()
+        self.mirrored_take = mirrored.data.astype(np.int64) - 1
+        self.mirrored_indptr, self.mirrored_indices = mirrored.indptr, mirrored.indices
 
     def matrix(self, data):
         """The free upper-triangular block (CSR) of full-pattern ``data``."""
         return sp.csr_matrix((data[self.take], self.indices, self.indptr), shape=self.shape)
+
+    def symmetric_matrix(self, data):
+        """The free block (CSC) of full-pattern ``data``, its upper triangle mirrored: the
+        matrix the upper triangle stands for (without building and transposing it, which
+        took 12 % of the deploying leo_beam_x, SuperLU on every factorisation)."""
+        return sp.csc_matrix((data[self.mirrored_take], self.mirrored_indices,
+                              self.mirrored_indptr), shape=self.shape)
 
 
 class NewtonFactorization:
@@ -155,13 +168,11 @@ class NewtonFactorization:
     def factorize(self, data: np.ndarray):
         """Factorise the matrix with full-pattern values ``data`` (the CSR data of
         :meth:`SparsePattern.assemble_matrix`)."""
-        upper = self._free.matrix(data)
         self._lu = None
-        if self.solver == "pardiso" and self._pardiso_factorize(upper):
+        if self.solver == "pardiso" and self._pardiso_factorize(self._free.matrix(data)):
             return
-        full = upper + sp.triu(upper, k=1, format="csr").T
-        self._lu = spla.splu(full.tocsc(), permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
-                             options=dict(SymmetricMode=True))
+        self._lu = spla.splu(self._free.symmetric_matrix(data), permc_spec="MMD_AT_PLUS_A",
+                             diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
 
     def _pardiso_factorize(self, upper) -> bool:
         """PARDISO ``LLᵀ``: analysis once, numeric refactorisation afterwards; False if
