@@ -37,6 +37,13 @@ from .errors import IntegrationFailed, InvalidInput
 from .factorization import DEFAULT_SOLVER, SOLVERS, NewtonFactorization
 from .model import State, StructuralModel
 
+#: Growth of the step in one go while no step of the run has been rejected and the error
+#: estimate allows it (else doubling).  Every new step size costs a factorisation of the
+#: Newton matrix: a run starting far below its natural step (the inflating sheets: 1 ms,
+#: growing to 128 ms) gets there in fewer of them (100×100×2, first 2 s: 7 instead of 10).
+#: After a rejection the step only doubles: growing by four where Newton, not the error
+#: estimate, limits the step doubled the rejected steps of the deploying leo_beam_x.
+STEP_GROWTH = 4.0
 #: Steps between two comparisons of the constant-acceleration and inflation predictors
 #: (doubled each time a comparison confirms the last winner, up to :data:`PREDICTOR_RECHECK_MAX`).
 PREDICTOR_RECHECK = 8
@@ -342,12 +349,24 @@ class GeneralizedAlpha:
         phi[:, 0, 5], phi[:, 1, 5] = -rel[:, 1], rel[:, 0]
         phi = phi.reshape(6 * n, 6)
         M_phi = M @ phi
-        A_inv = np.linalg.inv(phi.T @ M_phi)
-        rigid = A_inv @ (phi.T @ r)
-        rest = (r - M_phi @ rigid).reshape(-1, 3) @ Q          # Qᵀ on every 3-vector
+        # the 6-vector products with Φ in closed form and the sums without BLAS, whose
+        # threads wait on the solver's on a shared machine (100×100×2: 100 ms a correction)
+        A_inv = np.linalg.inv(np.einsum("ij,ik->jk", phi, M_phi))
+
+        def modes_T(v):               # Φᵀ v = (Σ f, Σ (x - x_c) × f + m) over the nodes
+            v = v.reshape(n, 2, 3)
+            return np.concatenate([v[:, 0].sum(0), np.cross(rel, v[:, 0]).sum(0) + v[:, 1].sum(0)])
+
+        def modes(c):                 # Φ c: translations c_t + c_r × (x - x_c), rotations c_r
+            out = np.empty((n, 2, 3))
+            out[:, 0] = c[:3] + np.cross(c[3:], rel)
+            out[:, 1] = c[3:]
+            return out.ravel()
+        rigid = A_inv @ modes_T(r)
+        rest = (r - M @ modes(rigid)).reshape(-1, 3) @ Q          # Qᵀ on every 3-vector
         deformation = (self._lu.solve(-rest.ravel()).reshape(-1, 3) @ Q.T).ravel()
-        deformation -= phi @ (A_inv @ (M_phi.T @ deformation))
-        return deformation - phi @ rigid / mass_factor
+        deformation -= modes(A_inv @ modes_T(M @ deformation))
+        return deformation - modes(rigid) / mass_factor
 
     def _error(self, a1, h):
         """Local displacement error estimate (m) on translational DOF."""
@@ -402,13 +421,12 @@ class GeneralizedAlpha:
                     self.stats.rejected += 1
                     self.h = max(h * max(factor, 0.2), self.s.min_step)
                     continue
-                # Grow only by doubling and shrink only when the error asks for 30 % or
-                # more: the factorisation of S stays valid while h is unchanged.  (Growing
-                # by four when the estimate allowed it saved one factorisation on the
-                # inflating sheets but doubled the rejected steps of the deploying
-                # leo_beam_x: 365 became 623 in its first 120 s.)
+                # Grow only by doubling (by STEP_GROWTH while no step has been rejected) and
+                # shrink only when the error asks for 30 % or more: the factorisation of S
+                # stays valid while h is unchanged.
                 if factor >= 2.0:
-                    self.h = max(self.h, 2.0 * h)
+                    growth = STEP_GROWTH if factor >= STEP_GROWTH and not self.stats.rejected else 2.0
+                    self.h = max(self.h, growth * h)
                 elif factor < 0.7:
                     self.h = h * max(factor, 0.5)
             break
