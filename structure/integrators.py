@@ -57,9 +57,7 @@ class AlphaSettings:
     ``step`` initial/fixed step (s); ``adaptive`` on/off; ``tolerance`` local
     displacement error per step (m); Newton stops when the correction is below
     ``newton_tol`` times ``tolerance`` (translations, m; rotations over the
-    largest element length, rad) or, with adaptive steps, when the error left after it,
-    ``θ/(1 − θ)`` times the correction with ``θ`` the contraction observed in the step
-    (Hairer & Wanner 1996, *Solving ODEs II*, §IV.8), is; the tangent is refactorised when a Newton
+    largest element length, rad); the tangent is refactorised when a Newton
     correction shrinks by less than ``contraction`` or after ``refresh_after``
     iterations; ``geometric_stiffness`` is the tangent's geometric part (``"axial"``:
     the axial-force term, enough where mass dominates the Newton matrix;
@@ -220,7 +218,6 @@ class GeneralizedAlpha:
         trans[(free % 6) < 3] = True
         limit = s.newton_tol * s.tolerance
         previous = np.inf
-        theta = np.inf                      # this step's observed contraction |δ_k|/|δ_k-1|
         for it in range(1, s.newton_max_iter + 1):
             if first is not None:           # the predictor's winning evaluation
                 trial, ev, r = first
@@ -242,9 +239,7 @@ class GeneralizedAlpha:
                        np.max(np.abs(delta[~trans]), initial=0.0) * self.length_scale)
             if not np.isfinite(size) or size > 1e3 * self.length_scale:
                 return None
-            if it > 1 and s.adaptive:
-                theta = size / previous
-            if size <= limit or (theta < 1.0 and theta / (1.0 - theta) * size <= limit):
+            if size <= limit:
                 # Energies are taken from the last evaluation, one correction (< limit) earlier.
                 trial = model.displaced(self.state, dq)
                 trial.v = v1.reshape(-1, 6)
