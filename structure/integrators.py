@@ -36,11 +36,12 @@ import scipy.sparse.linalg as spla
 from .errors import IntegrationFailed, InvalidInput
 from .factorization import DEFAULT_SOLVER, SOLVERS, NewtonFactorization
 from .model import State, StructuralModel
+from .rotations import cross
 
 #: Growth of the step in one go while no step of the run has been rejected and the error
 #: estimate allows it (else doubling).  Every new step size costs a factorisation of the
 #: Newton matrix: a run starting far below its natural step (the inflating sheets: 1 ms,
-#: growing to 128 ms) gets there in fewer of them (100×100×2, first 2 s: 7 instead of 10).
+#: growing to 128 ms) gets there in fewer of them.
 #: After a rejection the step only doubles: growing by four where Newton, not the error
 #: estimate, limits the step doubled the rejected steps of the deploying leo_beam_x.
 STEP_GROWTH = 4.0
@@ -350,11 +351,11 @@ class GeneralizedAlpha:
 
         def modes_T(v):               # Φᵀ v = (Σ f, Σ (x - x_c) × f + m) over the nodes
             v = v.reshape(n, 2, 3)
-            return np.concatenate([v[:, 0].sum(0), np.cross(rel, v[:, 0]).sum(0) + v[:, 1].sum(0)])
+            return np.concatenate([v[:, 0].sum(0), cross(rel, v[:, 0]).sum(0) + v[:, 1].sum(0)])
 
         def modes(c):                 # Φ c: translations c_t + c_r × (x - x_c), rotations c_r
             out = np.empty((n, 2, 3))
-            out[:, 0] = c[:3] + np.cross(c[3:], rel)
+            out[:, 0] = c[:3] + cross(c[3:], rel)
             out[:, 1] = c[3:]
             return out.ravel()
         rigid = A_inv @ modes_T(r)
