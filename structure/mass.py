@@ -337,7 +337,10 @@ class LumpedMass(_ConstantMass):
         nodal = np.empty((n, 6))
         nodal[:, :3] = np.bincount(ends, weights=np.tile(m, 2), minlength=n)[:, None]
         nodal[:, 3:] = np.bincount(ends, weights=np.tile(j, 2), minlength=n)[:, None]
-        return sp.diags(nodal.ravel()).tocsr()
+        diagonal = nodal.ravel()
+        index = np.arange(diagonal.size + 1)
+        # CSR of a diagonal, built directly (sp.diags(...).tocsr() went through DIA and COO)
+        return sp.csr_matrix((diagonal, index[:-1], index), shape=(diagonal.size,) * 2)
 
 
 class InitialAxesConsistentMass(_ConstantMass):

@@ -34,8 +34,10 @@ difference steps overflow on the column of ``D``, on which nothing depends.
 Their Newton matrices ``a I - J`` are factorised by :class:`ReducedLU` (block
 elimination onto the velocities), through subclasses of scipy's solvers
 (:data:`REDUCED_SOLVERS`).
-With a consistent mass matrix ``M⁻¹`` couples every node: the Jacobian is
-dense and taken by finite differences (small models only).
+With a non-diagonal mass (``corotational``, ``consistent``) ``M⁻¹ K`` would be
+dense: the Jacobian's velocity rows are given scaled by ``M`` instead, and
+:class:`ReducedLU` factorises ``M (a I − J)`` there, still with the stiffness's
+sparsity.
 
 The integration runs segment by segment between the loading breakpoints (gas
 schedule kinks), since ``solve_ivp`` has no notion of them; samples come from
@@ -56,6 +58,9 @@ from .integrators import Sample, SolverStats
 from .model import State, StructuralModel
 
 METHODS = ("RK45", "DOP853", "BDF", "Radau")
+#: Relative residual of the conjugate-gradient solve ``M v̇ = f`` of a non-diagonal mass
+#: (a sparse LU per right-hand side cost ~40 ms on the 432-node sheet, CG ~10 iterations).
+MASS_SOLVE_RTOL = 1e-13
 IMPLICIT = ("BDF", "Radau")
 
 #: Largest nodal rotation vector (rad) before the rotation base moves forward.
@@ -146,11 +151,21 @@ class ReducedLU:
     stage pair) is factorised as its real equivalent ``[[Re S, -Im S], [Im S,
     Re S]]``: scipy's complex SuperLU is ~20× slower than the real one on this
     matrix, the real equivalent ~8×.
+
+    A non-diagonal mass (``mass`` given: the effective ``M`` of the free DOF, identity
+    on the held ones) would make ``M⁻¹ K`` dense, so the Jacobian's velocity rows
+    come scaled by ``M`` (``-K Q``, ``-(C + α M)``) and the velocity rows of
+    ``A = a I − J`` are made those of ``M (a I − J)``: ``A_vv + a (M − I)`` with the
+    right-hand side ``M b_v`` (``a`` read from the empty ``D`` row, ``A_DD = a``).
     """
 
-    def __init__(self, A, n: int):
+    def __init__(self, A, n: int, mass=None):
         A = sp.csr_matrix(A)
         q, v = slice(0, 6 * n), slice(6 * n, 12 * n)
+        self._mass = mass
+        A_vv = A[v, v]
+        if mass is not None:     # velocity rows of J scaled by M: A_vv + a (M − I) (class doc)
+            A_vv = A_vv + A[-1, -1] * (mass - sp.identity(6 * n, format="csr"))
         index = np.arange(6 * n).reshape(2 * n, 3)
         rows = np.repeat(index, 3, axis=1).ravel()
         cols = np.tile(index, (1, 3)).ravel()
@@ -158,7 +173,7 @@ class ReducedLU:
         self._qq_inv = sp.bsr_matrix((np.linalg.inv(blocks), np.arange(2 * n),
                                       np.arange(2 * n + 1)), shape=(6 * n, 6 * n)).tocsr()
         self._qv, self._vq = A[q, v], A[v, q]
-        schur = A[v, v] - self._vq @ (self._qq_inv @ self._qv)
+        schur = A_vv - self._vq @ (self._qq_inv @ self._qv)
         self._complex = np.iscomplexobj(schur)
         if self._complex:   # the real equivalent [[Re, -Im], [Im, Re]], interleaved per unknown
             schur = (sp.kron(schur.real, np.eye(2))
@@ -178,22 +193,26 @@ class ReducedLU:
         """``A⁻¹ b`` for ``b`` of shape (12n+1,)."""
         n = self._n
         bq, bv = b[:6 * n], b[6 * n:12 * n]
+        if self._mass is not None:
+            bv = self._mass @ bv
         xv = self._solve_schur(bv - self._vq @ (self._qq_inv @ bq))
         xq = self._qq_inv @ (bq - self._qv @ xv)
         return np.concatenate([xq, xv, [b[-1] / self._dd]])
 
 
 def _reduced_lu_solver(base):
-    """``base`` (scipy's BDF or Radau) factorising its Newton matrices with :class:`ReducedLU`."""
+    """``base`` (scipy's BDF or Radau) factorising its Newton matrices with :class:`ReducedLU`;
+    ``jacobian_mass()`` gives the mass the last Jacobian's velocity rows are scaled by
+    (None: not scaled)."""
 
     class Solver(base):
-        def __init__(self, fun, t0, y0, t_bound, **options):
+        def __init__(self, fun, t0, y0, t_bound, jacobian_mass=lambda: None, **options):
             super().__init__(fun, t0, y0, t_bound, **options)
             n = (self.n - 1) // 12
 
             def lu(A):
                 self.nlu += 1
-                return ReducedLU(A, n)
+                return ReducedLU(A, n, jacobian_mass())
 
             self.lu = lu
             self.solve_lu = lambda LU, b: LU.solve(b)
@@ -251,8 +270,11 @@ class ReferenceIntegrator:
         self._fixed[model.free] = False
         self._options = {}
         self._solver = method
-        if method in IMPLICIT and model.mass_model == "lumped":
+        self._jacobian_mass = None
+        if method in IMPLICIT:
             self._options["jac"] = self._jacobian
+            if model.mass_model != "lumped":
+                self._options["jacobian_mass"] = lambda: self._jacobian_mass
             self._solver = REDUCED_SOLVERS[method]
             self._to_y = _configuration_permutation(self._n)
         self._base = self.state.rot
@@ -287,8 +309,12 @@ class ReferenceIntegrator:
             acc[free] = np.linalg.solve(M.toarray()[np.ix_(free, free)], f[free])
         elif self.model.mass_model == "lumped":
             acc[free] = f[free] / M.diagonal()[free]
-        else:
-            acc[free] = spla.spsolve(M[free][:, free].tocsc(), f[free])
+        else:    # M is well conditioned: CG with its diagonal as preconditioner, to round-off
+            block = M[free][:, free].tocsr()
+            acc[free], info = spla.cg(block, f[free], rtol=MASS_SOLVE_RTOL, atol=0.0,
+                                      M=sp.diags(1.0 / block.diagonal()))
+            if info:
+                acc[free] = spla.spsolve(block.tocsc(), f[free])
         return acc
 
     def _rhs(self, t, y):
@@ -311,7 +337,8 @@ class ReferenceIntegrator:
         return dy
 
     def _jacobian(self, t, y):
-        """Sparse ``∂ẏ/∂y`` (pattern of :func:`jacobian_pattern`) for a lumped mass matrix.
+        """Sparse ``∂ẏ/∂y`` (pattern of :func:`jacobian_pattern`); for a non-diagonal mass
+        with its velocity rows scaled by ``M`` (:class:`ReducedLU`).
 
         With ``q = (x, w)`` the nodal DOF (spatial spins ``δw = Ts(ψ) δψ``)::
 
@@ -319,16 +346,25 @@ class ReferenceIntegrator:
             ∂ψ̇/∂ω = Ts⁻¹(ψ),        ∂ψ̇/∂ψ ≈ ½ [ω]×  (exact at ψ = 0)
 
         with ``Q = blockdiag(I, Ts(ψ_i))``, ``K`` and ``C_β`` the model's tangents
-        (their approximations, as in generalised-α's Newton matrix).
+        (their approximations, as in generalised-α's Newton matrix; a configuration-dependent
+        mass's own derivatives and velocity terms are left out of it: they change Newton's
+        convergence, not the solution).
         """
         model, n = self.model, self._n
         self.stats.force_evaluations += 1
         state, psi = self._unpack(y)
-        M = model.mass_matrix(t)
+        M = model.mass_matrix(t, state)
         ev = model.evaluate(t, state, tangent=True)
-        inv_m = np.zeros(6 * n)
-        inv_m[model.free] = 1.0 / M.diagonal()[model.free]
-        inv_m = sp.diags(inv_m)
+        held = np.ones(6 * n)
+        held[model.free] = 0.0
+        if model.mass_model == "lumped":
+            scale = np.zeros(6 * n)
+            scale[model.free] = 1.0 / M.diagonal()[model.free]
+        else:       # rows scaled by M instead of M⁻¹ (ReducedLU): M on the free DOF, I on the held
+            scale = 1.0 - held
+            free = sp.diags(scale)
+            self._jacobian_mass = (free @ M @ free + sp.diags(held)).tocsr()
+        inv_m = sp.diags(scale)
         eye = np.broadcast_to(np.eye(3), (n, 3, 3))
         ts_inv, ts, psi_jac = model.formulation.rotation_vector_rate_jacobian(psi, state.v[:, 3:])
         Q = _node_blocks(eye, ts) @ self._to_y

@@ -217,3 +217,30 @@ def test_reduced_lu_solves_the_newton_matrix_like_a_direct_sparse_solve(one_cell
     reduced = ReducedLU(A, ig._n).solve(b)
     assert np.linalg.norm(reduced - direct) < 1e-10 * np.linalg.norm(direct)
     assert np.linalg.norm(A @ reduced - b) < 1e-10 * np.linalg.norm(b)
+
+
+@pytest.mark.parametrize("shift", [1e3, 2e3 + 1.5e3j])
+def test_reduced_lu_with_a_mass_solves_the_unscaled_newton_matrix(one_cell, shift):
+    # With the corotational (non-diagonal) mass the Jacobian's velocity rows come scaled
+    # by M; ReducedLU given M must solve the true A = a I - J, J's velocity rows M⁻¹ times
+    # the scaled ones.  Reference: that A formed densely (97 unknowns) and solved directly.
+    from structure.reference import ReducedLU
+
+    sim = StructureSimulation(load_scene(one_cell, ["solver.integrator=BDF", "solver.adaptive=false",
+                                                    'structure.mass="corotational"']))
+    ig = sim.integrator
+    n = ig._n
+    rng = np.random.default_rng(3)
+    y = ig._pack()
+    y[6 * n:12 * n] += 1e-3 * rng.standard_normal(6 * n)
+    scaled = ig._jacobian(0.3, y).toarray()
+    mass = ig._jacobian_mass.toarray()
+    assert np.abs(mass - np.diag(np.diag(mass))).max() > 0      # not diagonal
+    true = scaled.copy()
+    v = slice(6 * n, 12 * n)
+    true[v] = np.linalg.solve(mass, scaled[v])
+    b = rng.standard_normal(len(y)) * (1 + 1j if np.iscomplexobj(shift) else 1)
+    direct = np.linalg.solve(shift * np.eye(len(y)) - true, b)
+    A = sp.csc_matrix(shift * np.eye(len(y)) - scaled)
+    reduced = ReducedLU(A, n, ig._jacobian_mass).solve(b)
+    assert np.linalg.norm(reduced - direct) < 1e-9 * np.linalg.norm(direct)
