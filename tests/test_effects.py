@@ -136,3 +136,15 @@ def test_missions_effects_writes_the_dataset_and_the_plot(tmp_path):
     out = tmp_path / "plate_effects.nc"
     assert main(["effects", str(plate(tmp_path, srp=True)), "-o", str(out)]) == 0
     assert out.exists() and out.with_suffix(".png").exists()
+
+
+def test_a_run_through_a_shadow_entry_keeps_its_final_state():
+    """The small Apophis dish through its shadow entry (first face shaded at ~330 s): the
+    events scheme records shadow events as static variables, which the budget's recorder
+    takes and drops (its apophis_flyby budget failed on them).  The run reaches 400 s,
+    its final COM where the orbit put it (within the dish's 2 km of the asteroid)."""
+    scene = load_scene("apophis_flyby", ("structure.cells=[2, 2, 1]", 'scene.duration="400 s"',
+                                         'scene.output_interval="100 s"'))
+    run = effects.run_final(scene)
+    assert run.error is None
+    assert 100.0 < np.linalg.norm(run.com_position) < 2000.0

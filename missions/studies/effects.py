@@ -22,7 +22,7 @@ than ``τ / L`` (``L`` the largest node distance from the COM: the far end then
 moves less than τ). An effect the scene does not include has ``with`` equal to
 ``without`` — the same run — and contributes exactly zero; the next fidelity
 levels (J2 for point gravity, conical for cylindrical shadow, NRLMSIS for the
-exponential atmosphere, consistent for lumped mass, corotational for linear)
+exponential atmosphere, the accurate mass model for the lumped one, corotational for linear)
 are measured whether the scene uses them or not. Add an effect the scene lacks
 with ``--set`` (e.g. ``--set effects.srp=true``) to see what it would change.
 Point gravity is not optional in an ``[orbit]`` scene; its row says so.
@@ -44,6 +44,7 @@ from missions.scenario.loading import load_scene
 from missions.studies.accuracy import rigid_fit
 from orbit.errors import OrbitError
 from structure.errors import StructureError
+from structure.mass import ACCURATE_MASS_MODEL
 
 #: Shadow models in increasing fidelity (orbit.shadow), and the drag density models
 #: compared (the exponential table, then NRLMSIS 2.1; orbit.atmosphere).
@@ -144,8 +145,9 @@ def effects_of(scene) -> list[Effect]:
     lines.append(Effect("thermal loads", without=tuple(f"schedule.{i}.delta_temperature=\"0 K\""
                                                        for i in thermal))
                  if thermal else Effect("thermal loads", note="not in the scene"))
-    lines.append(Effect("consistent mass (against lumped)", with_=("structure.mass=\"consistent\"",),
-                        without=("structure.mass=\"lumped\"",)))
+    lines.append(Effect(f"{ACCURATE_MASS_MODEL} mass (against lumped)",
+                        with_=(f'structure.mass="{ACCURATE_MASS_MODEL}"',),
+                        without=('structure.mass="lumped"',)))
     lines.append(Effect("corotational (against linear)",
                         with_=("structure.formulation=\"corotational\"",),
                         without=("structure.formulation=\"linear\"",)))
@@ -160,6 +162,9 @@ class _Last:
 
     def record(self, t, **values):
         self.values.update(values)
+
+    def add_static(self, name, array):
+        """The static variables (shadow events, lattice) play no part in the budget."""
 
 
 def run_final(scene) -> Run:
