@@ -14,12 +14,11 @@ import argparse
 import datetime
 import os
 import platform
-from pathlib import Path
 
+from benchmarks import write_results
 from benchmarks.bench_exudyn import exudyn_table
 from benchmarks.structure_speed import fixed_step_table, scaling_table
 
-README = Path(__file__).with_name("README.md")
 BEGIN, END = "<!-- results: begin -->", "<!-- results: end -->"
 
 
@@ -63,13 +62,7 @@ def main(argv=None):
             f"{markdown(rows)}\n{END}")
     print(text)
     if not args.no_write:
-        readme = README.read_text()
-        if BEGIN in readme:
-            head, rest = readme.split(BEGIN, 1)
-            readme = head + text + rest.split(END, 1)[1]
-        else:
-            readme = readme.rstrip() + "\n\n## Results of `python -m benchmarks`\n\n" + text + "\n"
-        README.write_text(readme)
+        write_results(text, BEGIN, END, "Results of `python -m benchmarks`")
 
 
 if __name__ == "__main__":

@@ -26,8 +26,9 @@ import sys
 import tempfile
 from pathlib import Path
 
+from benchmarks import write_results
+
 ROOT = Path(__file__).resolve().parent.parent
-README = Path(__file__).with_name("README.md")
 BEGIN, END = "<!-- scenes: begin -->", "<!-- scenes: end -->"
 
 #: label -> (scene, overrides, issue 8 target for the wall time in s)
@@ -145,13 +146,7 @@ def main(argv=None):
     for label, report in profiles.items():
         print(f"\n### {label}: cProfile, this checkout\n{report}")
     if not args.no_write:
-        readme = README.read_text()
-        if BEGIN in readme:
-            head, rest = readme.split(BEGIN, 1)
-            readme = head + text + rest.split(END, 1)[1]
-        else:
-            readme = readme.rstrip() + "\n\n## Results of `python -m benchmarks.bench_scenes`\n\n" + text + "\n"
-        README.write_text(readme)
+        write_results(text, BEGIN, END, "Results of `python -m benchmarks.bench_scenes`")
 
 
 if __name__ == "__main__":
