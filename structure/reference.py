@@ -25,7 +25,7 @@ exactly up to the integrator's tolerance.
 
 Methods ``RK45`` and ``DOP853`` are explicit (their step is bounded by the
 stability limit ``h ≲ 3/(β ω_max²)`` of the stiffness damping); ``BDF`` and
-``Radau`` are implicit. With a lumped mass matrix they get a sparse analytic
+``Radau`` are implicit. They get a sparse analytic
 Jacobian from the model's tangent (one tangent evaluation per Jacobian, with
 the sparsity pattern of the frame's connectivity, :func:`jacobian_pattern`);
 a finite-difference Jacobian with ``jac_sparsity`` would cost one force
@@ -59,7 +59,7 @@ from .model import State, StructuralModel
 
 METHODS = ("RK45", "DOP853", "BDF", "Radau")
 #: Relative residual of the conjugate-gradient solve ``M v̇ = f`` of a non-diagonal mass
-#: (a sparse LU per right-hand side cost ~40 ms on the 432-node sheet, CG ~10 iterations).
+#: (a sparse LU per right-hand side cost ~40 ms on the 432-node sheet; CG takes ~25 iterations).
 MASS_SOLVE_RTOL = 1e-13
 IMPLICIT = ("BDF", "Radau")
 
