@@ -122,12 +122,8 @@ class _Positions:
         self.x.append(np.array(node_position, dtype=float))
 
 
-class _OverBudget(Exception):
-    pass
-
-
 def _alarm(signum, frame):
-    raise _OverBudget
+    raise work_precision.OverBudget
 
 
 @contextlib.contextmanager
@@ -142,7 +138,7 @@ def wall_time_budget(seconds: float | None):
         if seconds:
             signal.setitimer(signal.ITIMER_REAL, seconds)
         yield clock
-    except _OverBudget:
+    except work_precision.OverBudget:
         clock.expired = True
     finally:
         if seconds:

@@ -41,7 +41,6 @@ time it reached and the wall time projected to the last cycle, ``wall · K / cyc
 from __future__ import annotations
 
 import math
-import time as _time
 from dataclasses import dataclass
 
 import numpy as np
@@ -97,7 +96,7 @@ class ControlTrajectory:
         return float(self.t[-1]) if len(self.t) else 0.0
 
 
-class _Samples:
+class _Samples(work_precision.SamplesOnly):
     """Recorder keeping what the control metrics need."""
 
     def __init__(self):
@@ -109,29 +108,17 @@ class _Samples:
         self.error.append(float(np.nanmax(np.abs(control_error))))
         self.x, self.spot = np.array(node_position, float), float(ray_best_focus_rms)
 
-    def add_static(self, name, array):
-        """The static variables play no part in the metrics."""
-
-
-class _OverBudget(Exception):
-    pass
-
 
 def run_control_trajectory(scene, static_tolerance=STATIC_TOL, budget=None) -> ControlTrajectory:
     """Run ``scene``'s control loop within ``budget`` s of wall time (checked after each
     cycle, so a cycle under way is finished)."""
     from missions.run.control_loop import ControlSimulation
 
-    deadline = _time.perf_counter() + budget if budget else math.inf
-
-    def check(_t):
-        if _time.perf_counter() > deadline:
-            raise _OverBudget
-
+    check = work_precision.budget_check(budget)
     out, completed = _Samples(), True
     try:
         ControlSimulation(scene, static_tolerance).run(out, check)
-    except _OverBudget:
+    except work_precision.OverBudget:
         completed = False
     return ControlTrajectory(np.array(out.t), np.array(out.error), out.x, out.spot, completed)
 

@@ -41,6 +41,7 @@ from missions.run.coupling import orbit_simulation
 from missions.run.simulation import StructureSimulation
 from missions.scenario.errors import ScenarioError
 from missions.scenario.loading import load_scene
+from missions.studies import work_precision
 from missions.studies.accuracy import rigid_fit
 from orbit.errors import OrbitError
 from structure.errors import StructureError
@@ -154,7 +155,7 @@ def effects_of(scene) -> list[Effect]:
     return lines
 
 
-class _Last:
+class _Last(work_precision.SamplesOnly):
     """Recorder keeping the last sample of each variable."""
 
     def __init__(self):
@@ -162,9 +163,6 @@ class _Last:
 
     def record(self, t, **values):
         self.values.update(values)
-
-    def add_static(self, name, array):
-        """The static variables (shadow events, lattice) play no part in the budget."""
 
 
 def run_final(scene) -> Run:

@@ -81,7 +81,7 @@ class OrbitTrajectory:
         return float(self.t[-1]) if len(self.t) else 0.0
 
 
-class _Samples:
+class _Samples(work_precision.SamplesOnly):
     """Recorder keeping what the orbit metrics need."""
 
     def __init__(self):
@@ -94,13 +94,6 @@ class _Samples:
         if srp_force is not None:
             self.srp.append(np.array(srp_force, float))
 
-    def add_static(self, name, array):
-        """Static variables (the shadow events) are read from the coupling instead."""
-
-
-class _OverBudget(Exception):
-    pass
-
 
 def run_orbit_trajectory(scene, budget=None) -> OrbitTrajectory:
     """Run ``scene`` coupled to its orbit, within ``budget`` s of wall time.
@@ -111,17 +104,12 @@ def run_orbit_trajectory(scene, budget=None) -> OrbitTrajectory:
     from missions.run.coupling import OrbitSimulation
 
     start = _time.perf_counter()
-    deadline = start + budget if budget else math.inf
-
-    def check(_t):
-        if _time.perf_counter() > deadline:
-            raise _OverBudget
-
+    check = work_precision.budget_check(budget)
     out, completed = _Samples(), True
     sim = OrbitSimulation(scene)
     try:
         sim.run(out, check)
-    except _OverBudget:
+    except work_precision.OverBudget:
         completed = False
     events = {(f, k): t for t, f, k in sim.coupling.shadow_events}
     return OrbitTrajectory(np.array(out.t), np.array(out.com), np.array(out.q),

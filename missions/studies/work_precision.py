@@ -26,6 +26,30 @@ import numpy as np
 MEMORY_SAMPLE_INTERVAL = 0.05
 
 
+class OverBudget(Exception):
+    """A rung's run used up its wall-time budget."""
+
+
+def budget_check(budget: float | None):
+    """A progress callback ``check(t)`` that raises :class:`OverBudget` once ``budget`` s
+    of wall time have passed since this call (``None``: never)."""
+    deadline = _time.perf_counter() + budget if budget else math.inf
+
+    def check(_t=None):
+        if _time.perf_counter() > deadline:
+            raise OverBudget
+
+    return check
+
+
+class SamplesOnly:
+    """Base of the studies' recorders: they keep the samples their metrics need, and the
+    static variables a simulation hands them play no part."""
+
+    def add_static(self, name, array):
+        """Ignored (see the class)."""
+
+
 def _resident_bytes() -> float:
     """This process's resident-set size (bytes) from ``/proc/self/statm`` (Linux);
     NaN where that file does not exist."""
