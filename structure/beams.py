@@ -31,6 +31,22 @@ class SectionProperties:
     mass: np.ndarray
 
 
+#: The four per-length rigidities that fix an element's deformational stiffness, in the
+#: column order of :func:`deformational_rigidities` (N, N m, N m, N m).
+RIGIDITIES = ("EA/L0", "GJ/L0", "EIy/L0", "EIz/L0")
+
+
+def deformational_rigidities(p: SectionProperties) -> np.ndarray:
+    """``(e, 4)``: each element's ``EA/L0, GJ/L0, EI_y/L0, EI_z/L0`` (:data:`RIGIDITIES`).
+
+    They fix the stiffness on the corotational deformation modes
+    (:func:`deformational_stiffness`), and a sum of them over parallel elements fixes the
+    summed stiffness: 15 of its 49 entries are non-zero, all multiples of these four.
+    """
+    L = p.L0
+    return np.stack([p.E * p.A / L, p.G * p.J / L, p.E * p.Iy / L, p.E * p.Iz / L], axis=1)
+
+
 def deformational_stiffness(p: SectionProperties) -> np.ndarray:
     """Stiffness ``(e, 7, 7)`` on the corotational deformation modes.
 
@@ -38,40 +54,71 @@ def deformational_stiffness(p: SectionProperties) -> np.ndarray:
     ``(theta_a, theta_b)`` relative to the corotated chord.  It is the standard
     12x12 Euler–Bernoulli matrix (thesis Eq. 3-6…3-8) condensed onto these
     modes: ``EA/L``; torsion ``GJ/L [[1, -1], [-1, 1]]``; bending
-    ``EI/L [[4, 2], [2, 4]]`` about y and z.
+    ``EI/L [[4, 2], [2, 4]]`` about y and z (:func:`stiffness_of_rigidities`).
     """
-    L = p.L0
-    k = np.zeros(L.shape + (7, 7))
-    k[:, 0, 0] = p.E * p.A / L
-    gj = p.G * p.J / L
-    k[:, 1, 1] = k[:, 4, 4] = gj
-    k[:, 1, 4] = k[:, 4, 1] = -gj
-    for (i, j), ei in (((2, 5), p.E * p.Iy / L), ((3, 6), p.E * p.Iz / L)):
-        k[:, i, i] = k[:, j, j] = 4.0 * ei
-        k[:, i, j] = k[:, j, i] = 2.0 * ei
-    return k
+    return stiffness_of_rigidities(deformational_rigidities(p))
+
+
+@njit(cache=True)
+def stiffness_of_rigidities(k):
+    """The ``(n, 7, 7)`` deformational stiffness matrices of the rigidities ``k`` (n, 4)
+    (:data:`RIGIDITIES`; :func:`deformational_stiffness`)."""
+    out = np.zeros((k.shape[0], 7, 7))
+    for e in range(k.shape[0]):
+        put_deformational_stiffness(k[e], out[e])
+    return out
+
+
+@njit(cache=True, inline="always")
+def put_deformational_stiffness(k, K):
+    """The 15 non-zero entries of the deformational stiffness of rigidities ``k`` (4,) into
+    ``K`` (7, 7), whose other entries are left as they are (zero):
+    ``K_00 = EA/L``; ``GJ/L [[1, -1], [-1, 1]]`` on the torsions (1, 4);
+    ``EI/L [[4, 2], [2, 4]]`` on the bending rotations (2, 5) about y and (3, 6) about z."""
+    K[0, 0] = k[0]
+    K[1, 1] = K[4, 4] = k[1]
+    K[1, 4] = K[4, 1] = -k[1]
+    K[2, 2] = K[5, 5] = 4.0 * k[2]
+    K[2, 5] = K[5, 2] = 2.0 * k[2]
+    K[3, 3] = K[6, 6] = 4.0 * k[3]
+    K[3, 6] = K[6, 3] = 2.0 * k[3]
+
+
+@njit(cache=True, inline="always")
+def deformational_product(k, d, f):
+    """``f = K d`` (7,) for the deformational stiffness ``K`` of rigidities ``k`` (4,)
+    (:func:`put_deformational_stiffness`) and a vector ``d`` (7,) of the deformation modes,
+    without the 34 zero products: the same sums as the full product, term by term."""
+    f[0] = k[0] * d[0]
+    f[1] = k[1] * d[1] - k[1] * d[4]
+    f[4] = -k[1] * d[1] + k[1] * d[4]
+    for i in (2, 3):
+        four, two = 4.0 * k[i], 2.0 * k[i]
+        f[i] = four * d[i] + two * d[i + 3]
+        f[i + 3] = two * d[i] + four * d[i + 3]
 
 
 def summed_deformational_stiffness(p: SectionProperties, edge_of: np.ndarray, n_edges: int):
-    """:func:`deformational_stiffness` summed over the elements of each edge, compiled.
+    """:func:`deformational_rigidities` summed over the elements of each edge, compiled.
 
-    ``edge_of`` (e,) is the edge of each element.  Returns ``(k_00 (e,), K_l (n_edges, 7, 7),
-    Σ EA (n_edges,))``: each element's ``EA/L0``, the summed 7×7 stiffness of every edge and
-    the summed axial rigidity (N).  The same products in the same order as
-    :func:`deformational_stiffness` and the same sums in element order, so equal to it to
-    the last bit; one pass without the (e, 7, 7) intermediate.
+    ``edge_of`` (e,) is the edge of each element.  Returns ``(k_00 (e,), k (n_edges, 4),
+    Σ EA (n_edges,))``: each element's ``EA/L0``, the summed rigidities of every edge, which
+    fix its summed 7×7 stiffness (:func:`stiffness_of_rigidities`), and the summed axial
+    rigidity (N).  The same products in the same order as :func:`deformational_rigidities`
+    and the same sums in element order, so equal to it to the last bit; one pass, four
+    numbers per edge instead of its 49 matrix entries.
     """
     k00 = np.empty(p.L0.shape[0])
-    kl = np.zeros((n_edges, 7, 7))
+    k = np.zeros((n_edges, 4))
     ea = np.zeros(n_edges)
-    _sum_deformational_stiffness(p.E, p.G, p.A, p.Iy, p.Iz, p.J, p.L0,
-                                 np.asarray(edge_of, dtype=np.int64), k00, kl, ea)
-    return k00, kl, ea
+    _sum_deformational_rigidities(p.E, p.G, p.A, p.Iy, p.Iz, p.J, p.L0,
+                                  np.asarray(edge_of, dtype=np.int64), k00, k, ea)
+    return k00, k, ea
 
 
 @njit(cache=True, error_model="numpy")
-def _sum_deformational_stiffness(E, G, A, Iy, Iz, J, L0, edge_of, k00, kl, ea):
-    """Compiled loop of :func:`summed_deformational_stiffness` (``kl``, ``ea`` zeroed).
+def _sum_deformational_rigidities(E, G, A, Iy, Iz, J, L0, edge_of, k00, k, ea):
+    """Compiled loop of :func:`summed_deformational_stiffness` (``k``, ``ea`` zeroed).
 
     An element with the section of the one before it (the 12 elements of a lattice cell) reuses its
     rigidities: the same numbers, without the four divisions (most of the loop's time)."""
@@ -88,20 +135,11 @@ def _sum_deformational_stiffness(E, G, A, Iy, Iz, J, L0, edge_of, k00, kl, ea):
             ei_y = E[e] * Iy[e] / L
             ei_z = E[e] * Iz[e] / L
         k00[e] = axial
-        kl[g, 0, 0] += axial
         ea[g] += rigidity
-        kl[g, 1, 1] += gj
-        kl[g, 4, 4] += gj
-        kl[g, 1, 4] += -gj
-        kl[g, 4, 1] += -gj
-        kl[g, 2, 2] += 4.0 * ei_y
-        kl[g, 5, 5] += 4.0 * ei_y
-        kl[g, 2, 5] += 2.0 * ei_y
-        kl[g, 5, 2] += 2.0 * ei_y
-        kl[g, 3, 3] += 4.0 * ei_z
-        kl[g, 6, 6] += 4.0 * ei_z
-        kl[g, 3, 6] += 2.0 * ei_z
-        kl[g, 6, 3] += 2.0 * ei_z
+        k[g, 0] += axial
+        k[g, 1] += gj
+        k[g, 2] += ei_y
+        k[g, 3] += ei_z
 
 
 def local_stiffness(p: SectionProperties) -> np.ndarray:

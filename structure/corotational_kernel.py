@@ -3,7 +3,8 @@ rate and the material-plus-axial tangent, the same equations as the vectorised N
 of :mod:`structure.corotational` (Battini & Pacoste 2002; see that module's docstring).
 
 Per edge ``e`` with nodes ``a, b``, initial triad ``R0``, deformational stiffness ``K_l``
-(7×7, summed over parallel elements) and summed ``EA``:
+(7×7, summed over parallel elements; passed as its four summed rigidities ``EA/L0, GJ/L0,
+EI_y/L0, EI_z/L0``, :data:`structure.beams.RIGIDITIES`) and summed ``EA``:
 
 - corotated frame ``Rr = [r1 r2 r3]``, ``r1`` the chord, ``r3 ∝ r1 × (q1 + q2)/2``;
 - local rotations ``θ_i = log(Rrᵀ R_i R0)``; deformation ``d = (l, θ_a, θ_b)``;
@@ -26,6 +27,8 @@ from __future__ import annotations
 
 import numpy as np
 from numba import njit
+
+from .beams import deformational_product, put_deformational_stiffness
 
 KERNELS = ("compiled", "numpy")
 
@@ -181,16 +184,12 @@ def _local_B(Ta, Tb, GT, B):
 
 
 @njit(cache=True, error_model="numpy", inline="always")
-def _local_elastic_forces(K_l, d, ea, f):
+def _local_elastic_forces(k, d, ea, f):
     """The edge's local elastic forces ``f = K_l d − (Σ EA) e_1`` (N, N m; 7) into ``f``:
-    the summed deformational stiffness times the local deformations ``d``, the axial
-    force measured from the chord (``d[0] = l``) less the rigidity ``Σ EA``
-    (docs/modelling.md, "Beam element and corotational formulation")."""
-    for i in range(7):
-        s = 0.0
-        for j in range(7):
-            s += K_l[i, j] * d[j]
-        f[i] = s
+    the summed deformational stiffness ``K_l`` of the rigidities ``k`` (4,) times the local
+    deformations ``d``, the axial force measured from the chord (``d[0] = l``) less the
+    rigidity ``Σ EA`` (docs/modelling.md, "Beam element and corotational formulation")."""
+    deformational_product(k, d, f)
     f[0] -= ea
 
 
@@ -207,7 +206,7 @@ def _local_velocity(Rr, v, a, b, pv):
 
 
 @njit(cache=True, error_model="numpy")
-def edge_forces(x, R, v, edge_nodes, frame0, kl, ea, beta, force, d_out, f_out):
+def edge_forces(x, R, v, edge_nodes, frame0, rigidities, ea, beta, force, d_out, f_out):
     """Per-edge global forces ``Bᵀ (f_l + β K_l B v)`` into ``force`` (e, 12); deformations
     ``d`` into ``d_out`` (e, 7) and elastic local forces ``f_l`` into ``f_out`` (e, 7).
     Returns the stiffness-damping power ``Σ β (B v)ᵀ K_l (B v)`` (W).
@@ -226,6 +225,7 @@ def edge_forces(x, R, v, edge_nodes, frame0, kl, ea, beta, force, d_out, f_out):
     d = np.empty(7)
     f = np.empty(7)
     rate = np.empty(7)
+    k_rate = np.empty(7)
     pv = np.empty(12)
     fl = np.empty(12)
     g = np.empty(3)
@@ -234,8 +234,8 @@ def edge_forces(x, R, v, edge_nodes, frame0, kl, ea, beta, force, d_out, f_out):
     for e in range(edge_nodes.shape[0]):
         a, b = edge_nodes[e, 0], edge_nodes[e, 1]
         _edge_geometry(x, R, a, b, frame0[e], Rr, Ta, Tb, GT, d, work, vec, q_local)
-        K = kl[e]
-        _local_elastic_forces(K, d, ea[e], f)
+        k = rigidities[e]
+        _local_elastic_forces(k, d, ea[e], f)
         for i in range(7):
             d_out[e, i] = d[i]
             f_out[e, i] = f[i]
@@ -252,11 +252,9 @@ def edge_forces(x, R, v, edge_nodes, frame0, kl, ea, beta, force, d_out, f_out):
                                + Ta[i, 2] * (pv[5] - g[2]))
                 rate[4 + i] = (Tb[i, 0] * (pv[9] - g[0]) + Tb[i, 1] * (pv[10] - g[1])
                                + Tb[i, 2] * (pv[11] - g[2]))
+            deformational_product(k, rate, k_rate)
             for i in range(7):
-                s = 0.0
-                for j in range(7):
-                    s += K[i, j] * rate[j]
-                s *= beta
+                s = k_rate[i] * beta
                 power += rate[i] * s
                 f[i] += s
         for i in range(3):
@@ -417,7 +415,7 @@ def _add_geometric_tangent(f, d, Ta, Tb, GT, q_local, length, Rr, K, Kl, P, HB, 
 
 
 @njit(cache=True, error_model="numpy")
-def edge_tangents(x, R, v, edge_nodes, frame0, kl, ea, beta, damping, stiffness, consistent):
+def edge_tangents(x, R, v, edge_nodes, frame0, rigidities, ea, beta, damping, stiffness, consistent):
     """Per-edge tangents (global components), no (e, 12, 12) temporaries (the element matrices
     are 105 MB each at 100×100×2):
 
@@ -448,7 +446,9 @@ def edge_tangents(x, R, v, edge_nodes, frame0, kl, ea, beta, damping, stiffness,
     d = np.empty(7)
     f = np.empty(7)
     rate = np.empty(7)
+    k_rate = np.empty(7)
     pv = np.empty(12)
+    K_l = np.zeros((7, 7))          # its zero entries stay zero
     for e in range(edge_nodes.shape[0]):
         a, b = edge_nodes[e, 0], edge_nodes[e, 1]
         length = _edge_geometry(x, R, a, b, frame0[e], Rr, Ta, Tb, GT, d, work, vec, q_local)
@@ -461,7 +461,7 @@ def edge_tangents(x, R, v, edge_nodes, frame0, kl, ea, beta, damping, stiffness,
                     for m in range(3):
                         s += B[i, 3 * k + m] * Rr[j, m]
                     Bg[i, 3 * k + j] = s
-        K_l = kl[e]
+        put_deformational_stiffness(rigidities[e], K_l)
         _matmul(K_l, Bg, KB, False)
         K = stiffness[e]
         _matmul(Bg, KB, K, True)
@@ -473,12 +473,9 @@ def edge_tangents(x, R, v, edge_nodes, frame0, kl, ea, beta, damping, stiffness,
         for i in range(7):
             f[i] = 0.0
         if consistent:
-            _local_elastic_forces(K_l, d, ea[e], f)
+            _local_elastic_forces(rigidities[e], d, ea[e], f)
         else:
-            s = -ea[e]
-            for j in range(7):
-                s += K_l[0, j] * d[j]
-            n_over_l = s / length
+            n_over_l = (-ea[e] + rigidities[e, 0] * d[0]) / length
             for i in range(3):
                 for j in range(3):
                     g = n_over_l * ((1.0 if i == j else 0.0) - r1[i] * r1[j])
@@ -493,10 +490,8 @@ def edge_tangents(x, R, v, edge_nodes, frame0, kl, ea, beta, damping, stiffness,
                 for j in range(12):
                     s += B[i, j] * pv[j]
                 rate[i] = s
+            deformational_product(rigidities[e], rate, k_rate)
             for i in range(7):
-                s = 0.0
-                for j in range(7):
-                    s += K_l[i, j] * rate[j]
-                f[i] += beta * s
+                f[i] += beta * k_rate[i]
         if consistent or beta != 0.0:
             _add_geometric_tangent(f, d, Ta, Tb, GT, q_local, length, Rr, K, Kl, P, HB, dq, small)

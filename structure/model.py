@@ -19,7 +19,12 @@ import scipy.sparse as sp
 from numba import njit
 
 from .assembly import SparsePattern
-from .beams import SectionProperties, deformational_stiffness, summed_deformational_stiffness
+from .beams import (
+    SectionProperties,
+    deformational_rigidities,
+    stiffness_of_rigidities,
+    summed_deformational_stiffness,
+)
 from .corotational import element_tangent
 from .corotational_kernel import KERNELS, edge_forces, edge_tangents
 from .errors import InvalidInput
@@ -328,15 +333,18 @@ class StructuralModel:
         return Evaluation(f, K, C, self._strain_energy(p, d, f_local, kl_e00), float(power))
 
     def _edge_stiffness(self, p):
-        """``(k_00 per element, K_l per edge (E, 7, 7), Σ EA per edge)``, cached per sections object
-        (:func:`structure.beams.deformational_stiffness` summed over parallel elements; with the
-        compiled kernel in one pass, :func:`structure.beams.summed_deformational_stiffness`)."""
+        """``(k_00 per element, K_l per edge, Σ EA per edge)``, cached per sections object:
+        the deformational stiffness summed over parallel elements, as its four summed
+        rigidities (E, 4) for the compiled kernel (:func:`structure.beams.summed_deformational_stiffness`,
+        one pass) and as the (E, 7, 7) matrices for the NumPy path
+        (:func:`structure.beams.deformational_rigidities` summed, then expanded)."""
         if self._stiffness_cache is None or self._stiffness_cache[0] is not p:
             if self.kernel == "compiled":
                 stiffness = summed_deformational_stiffness(p, self._edge_of, len(self._edge_nodes))
             else:
-                kl_e = deformational_stiffness(p)
-                stiffness = (kl_e[:, 0, 0].copy(), self._sum_over_edges(kl_e), self._edge_sum @ (p.E * p.A))
+                k = deformational_rigidities(p)
+                stiffness = (k[:, 0].copy(), stiffness_of_rigidities(self._sum_over_edges(k)),
+                             self._edge_sum @ (p.E * p.A))
             self._stiffness_cache = (p, stiffness)
         return self._stiffness_cache[1]
 

@@ -18,6 +18,7 @@ import numpy as np
 import pytest
 from conftest import cell_structure, rotation_about
 
+from structure.beams import deformational_stiffness, stiffness_of_rigidities
 from structure.cellular import UniaxialActuator
 from structure.corotational import corotational_kinematics, element_tangent, geometric_tangent
 from structure.corotational_kernel import edge_tangents
@@ -47,7 +48,8 @@ def deformed_moving_state(model, edge, seed=3, speed=1.0):
 
 
 def test_compiled_consistent_geometric_tangent_is_the_numpy_one():
-    # Random edges, random positive-definite K_l and axial forces, random velocities: the
+    # Random edges, random positive rigidities (so K_l of every shape of section) and axial
+    # forces, random velocities: the
     # compiled per-edge loop against element_tangent + geometric_tangent (NumPy), 1e-12
     # relative (the same equations in another order: round-off).
     rng = np.random.default_rng(11)
@@ -63,8 +65,8 @@ def test_compiled_consistent_geometric_tangent_is_the_numpy_one():
         r2 /= np.linalg.norm(r2)
         frame0[k] = np.stack([r1, r2, np.cross(r1, r2)], axis=1)
     x = x + 0.05 * rng.standard_normal((n, 3))            # then deformed
-    A = rng.standard_normal((e, 7, 7))
-    kl = A @ np.swapaxes(A, 1, 2) + 7 * np.eye(7)
+    rigidities = rng.uniform(0.5, 2.0, (e, 4))
+    kl = stiffness_of_rigidities(rigidities)
     ea = rng.standard_normal(e)
     v = rng.standard_normal((n, 6))
     kin = corotational_kinematics(x, R, nodes, frame0, 0.0)
@@ -76,11 +78,11 @@ def test_compiled_consistent_geometric_tangent_is_the_numpy_one():
     for b, f_geo in ((0.0, f_local), (beta, f_local + f_damp)):
         stiffness = np.empty((e, 12, 12))
         damping = np.empty((e, 12, 12))
-        edge_tangents(x, R, v, nodes, frame0, kl, ea, b, damping, stiffness, True)
+        edge_tangents(x, R, v, nodes, frame0, rigidities, ea, b, damping, stiffness, True)
         expected = element_tangent(kin, kl) + geometric_tangent(kin, f_geo)
         assert np.abs(stiffness - expected).max() < 1e-12 * np.abs(expected).max()
     # the axial form: N/l on the translations for f_l, the consistent form for f_d
-    edge_tangents(x, R, v, nodes, frame0, kl, ea, beta, damping, stiffness, False)
+    edge_tangents(x, R, v, nodes, frame0, rigidities, ea, beta, damping, stiffness, False)
     no_axial = element_tangent(kin, kl) + geometric_tangent(kin, f_damp)
     axial = stiffness - no_axial
     N_over_l = f_local[:, 0] / kin.length
@@ -92,7 +94,7 @@ def test_compiled_consistent_geometric_tangent_is_the_numpy_one():
 
 def _frozen_rate_term(model, state, dq, eps):
     """``Bᵀ β K_l ∂(B v)/∂q · dq`` (n*6) by central differences of ``B(q) v`` at fixed ``Bᵀ``."""
-    kl = model._edge_stiffness(model.sections(0.5))[1]
+    kl = model._sum_over_edges(deformational_stiffness(model.sections(0.5)))
     v_edges = state.v.ravel()[model._edge_dofs]
     rates = [model.kinematics(model.displaced(state, s * eps * dq)).apply_B(v_edges) for s in (1, -1)]
     d_rate = (rates[0] - rates[1]) / (2 * eps)

@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 from conftest import cell_structure, rotation_about
 
-from structure.beams import deformational_stiffness, summed_deformational_stiffness
+from structure.beams import deformational_stiffness, stiffness_of_rigidities, summed_deformational_stiffness
 from structure.cellular import UniaxialActuator
 from structure.gas import Inflation
 from structure.integrators import AlphaSettings, GeneralizedAlpha
@@ -57,13 +57,16 @@ def test_summed_stiffness_is_the_vectorised_stiffness_summed_over_parallel_eleme
     model = models["numpy"]
     p = model.sections(0.7)
     assert np.ptp(p.L0) > 0.0          # the actuated and the inflating elements differ
-    k00, kl, ea = summed_deformational_stiffness(p, model._edge_of, len(model._edge_nodes))
+    k00, k, ea = summed_deformational_stiffness(p, model._edge_of, len(model._edge_nodes))
     per_element = deformational_stiffness(p)
     assert np.array_equal(k00, per_element[:, 0, 0])
-    assert np.array_equal(kl, model._sum_over_edges(per_element))
+    # the summed rigidities give the summed matrices: the 15 non-zero entries, all multiples of
+    # them by 1, -1, 2 or 4, are exact
+    assert np.array_equal(stiffness_of_rigidities(k), model._sum_over_edges(per_element))
     assert np.array_equal(ea, model._edge_sum @ (p.E * p.A))
-    # and the model's cache serves it on the compiled kernel
-    assert np.array_equal(models["compiled"]._edge_stiffness(models["compiled"].sections(0.7))[1], kl)
+    # and the models' caches serve them, the four numbers on the compiled kernel
+    assert np.array_equal(models["compiled"]._edge_stiffness(models["compiled"].sections(0.7))[1], k)
+    assert np.array_equal(model._edge_stiffness(p)[1], stiffness_of_rigidities(k))
 
 
 def test_nodal_masses_are_half_the_element_masses_bincounted_and_the_translational_row_sums():
