@@ -280,96 +280,140 @@ def cell_properties(m_gas, design, temperature=None, kind=None, rigid_factor=DEF
     """
     if not isinstance(design, CellDesign):
         raise InvalidInput(f"design must be a CellDesign, got {type(design).__name__}")
-    m = np.array(m_gas, dtype=float, ndmin=1)
+    m = np.asarray(m_gas, dtype=float)
     if m.ndim != 1:
-        raise InvalidInput(f"m_gas must be a 1-D array over cells, got shape {m.shape}")
+        m = np.array(m, ndmin=1)
+        if m.ndim != 1:
+            raise InvalidInput(f"m_gas must be a 1-D array over cells, got shape {m.shape}")
     n = m.shape[0]
-    m_ref = design.reference_gas_mass
-    lowest = -_NEGATIVE_MASS_ROUNDOFF * m_ref
-    # the common case (finite, not below round-off of 0) in two reductions; the cells if not
-    cells = np.zeros(0, dtype=np.int64)
-    if n and not (m.min() >= lowest and math.isfinite(m.sum())):
-        cells = np.flatnonzero(~np.isfinite(m) | (m < lowest))
-    if cells.size:
-        raise InvalidInput(f"gas mass must be finite and >= 0 kg; cells {cells[:5].tolist()} "
-                           f"have {m[cells[:5]].tolist()} kg")
-    m = np.maximum(m, 0.0)
-    if temperature is None:
-        temp = np.full(n, design.temperature)          # validated by CellDesign
+    temp = np.array([design.temperature]) if temperature is None else _one_or_per_cell(temperature, n)
+    if isinstance(kind, np.ndarray) and kind.dtype.kind in "iu" and kind.shape == (n,):
+        codes_in = kind                   # integer codes, checked by the kernel (every CellArray step)
     else:
-        temp = np.broadcast_to(np.asarray(temperature, dtype=float), (n,)).copy()
-        if not np.all(np.isfinite(temp) & (temp > 0.0)):
-            raise InvalidInput("temperature must be positive and finite for every cell")
-    codes = kind_codes(kind, n)
-    rigid = codes == RIGID
-    factor = np.ones(n)
-    if rigid.any():
-        rigid_factor = _positive("rigid_factor", rigid_factor)
-        m_rigid = m_ref if rigid_gas_mass is None else rigid_gas_mass
-        m_rigid = np.broadcast_to(np.asarray(m_rigid, dtype=float), (n,))
-        if not np.all(np.isfinite(m_rigid[rigid]) & (m_rigid[rigid] >= 0.0)):
-            raise InvalidInput("rigid_gas_mass must be finite and >= 0 kg")
-        m = np.where(rigid, m_rigid, m)
-        temp = np.where(rigid, design.temperature, temp)
-        factor[rigid] = rigid_factor
-    m = np.where(codes == BROKEN, 0.0, m)
-
+        codes_in = kind_codes(kind, n)
+    try:
+        factor = float(rigid_factor)
+    except (TypeError, ValueError):
+        factor = math.nan                 # refused below if a cell is rigid
+    m_rigid = np.array([design.reference_gas_mass]) if rigid_gas_mass is None else \
+        _one_or_per_cell(rigid_gas_mass, n)
     block = np.empty((len(_KERNEL_FIELDS), n))
+    codes = np.empty(n, dtype=np.int8)
     material = design.material
-    _cell_state_kernel(m, temp, factor, design.gas_constant, design.pressure, design.wall_volume(),
-                       design.beam_area, material.youngs_modulus, material.shear_modulus,
-                       material.density, block)
-    return CellProperties(gas_mass=m, temperature=temp, kind=codes, **dict(zip(_KERNEL_FIELDS, block)))
+    valid = _cell_state_kernel(m, temp, codes_in, m_rigid, factor, design.temperature,
+                               -_NEGATIVE_MASS_ROUNDOFF * design.reference_gas_mass, design.gas_constant,
+                               design.pressure, design.wall_volume(), design.beam_area,
+                               material.youngs_modulus, material.shear_modulus, material.density,
+                               block, codes)
+    if not valid:
+        _refuse_cell_state(m, temp, kind, rigid_factor, m_rigid, design)
+    return CellProperties(kind=codes, **dict(zip(_KERNEL_FIELDS, block)))
+
+
+def _one_or_per_cell(value, n):
+    """``value`` (float, or array_like broadcast to ``(n,)``) as a contiguous 1-D float array of
+    one or ``n`` entries."""
+    arr = np.asarray(value, dtype=float)
+    return arr.reshape(1) if arr.ndim == 0 else np.ascontiguousarray(np.broadcast_to(arr, (n,)))
+
+
+def _refuse_cell_state(m, temp, kind, rigid_factor, m_rigid, design):
+    """Raise the :class:`InvalidInput` that names what :func:`_cell_state_kernel` refused: the
+    gas masses, the temperatures, the kind codes, the rigid factor, the rigid gas masses (the
+    first that is wrong, in this order)."""
+    bad = np.flatnonzero(~np.isfinite(m) | (m < -_NEGATIVE_MASS_ROUNDOFF * design.reference_gas_mass))
+    if bad.size:
+        raise InvalidInput(f"gas mass must be finite and >= 0 kg; cells {bad[:5].tolist()} "
+                           f"have {m[bad[:5]].tolist()} kg")
+    if not np.all(np.isfinite(temp) & (temp > 0.0)):
+        raise InvalidInput("temperature must be positive and finite for every cell")
+    rigid = kind_codes(kind, m.shape[0]) == RIGID
+    _positive("rigid_factor", rigid_factor)
+    m_rigid = np.broadcast_to(m_rigid, m.shape)[rigid]
+    if not np.all(np.isfinite(m_rigid) & (m_rigid >= 0.0)):
+        raise InvalidInput("rigid_gas_mass must be finite and >= 0 kg")
+    raise AssertionError("the cell-state kernel refused valid input")  # pragma: no cover
 
 
 #: The fields of :class:`CellProperties` that :func:`_cell_state_kernel` computes, in its row order.
-_KERNEL_FIELDS = ("volume", "radius", "outer_radius", "wall_thickness", "rest_length", "area",
-                  "inertia_y", "inertia_z", "torsion_constant", "youngs_modulus", "shear_modulus",
-                  "cell_mass", "element_mass", "pressure", "wall_force")
+_KERNEL_FIELDS = ("gas_mass", "temperature", "volume", "radius", "outer_radius", "wall_thickness",
+                  "rest_length", "area", "inertia_y", "inertia_z", "torsion_constant", "youngs_modulus",
+                  "shear_modulus", "cell_mass", "element_mass", "pressure", "wall_force")
 
 
 @njit(cache=True, error_model="numpy")
-def _cell_state_kernel(m, temp, factor, gas_constant, pressure, wall_volume, beam_area, e_mat, g_mat,
-                       density, out):
-    """The properties of the cells of gas mass ``m`` (kg), temperature ``temp`` (K) and stiffness
-    factor ``factor`` into the rows of ``out`` (:data:`_KERNEL_FIELDS`, SI), one pass per cell:
-    ``V = m R_s T / p`` (Eq. 3-25), ``r = (3V/4π)^(1/3)``, ``r_o = (r³ + 3V_s/4π)^(1/3)``,
+def _cell_state_kernel(m_gas, temperature, kind, rigid_mass, rigid_factor, design_temperature, lowest,
+                       gas_constant, pressure, wall_volume, beam_area, e_mat, g_mat, density, out, codes):
+    """The properties of the cells into the rows of ``out`` (:data:`_KERNEL_FIELDS`, SI) and their
+    kind codes into ``codes``, one pass per cell; ``False`` at the first input it refuses (a gas
+    mass below ``lowest`` or not finite, a temperature not positive and finite, a kind code
+    outside 0..3, and on a rigid cell a rigid factor or gas mass that is not valid), which
+    :func:`_refuse_cell_state` then names.  ``temperature`` and ``rigid_mass`` hold one value
+    for every cell or one per cell.
+
+    The effective state of a cell: gas mass ``m = max(m_gas, 0)`` at ``temperature`` with
+    stiffness factor 1; a rigid cell takes ``rigid_mass`` at ``design_temperature`` with
+    ``rigid_factor``; a broken one holds no gas.  Then ``V = m R_s T / p`` (Eq. 3-25),
+    ``r = (3V/4π)^(1/3)``, ``r_o = (r³ + 3V_s/4π)^(1/3)``,
     ``L0 = 2 r_o`` (Eq. 3-28), ``I = (π/64)(r_o⁴ − r⁴) + A r²`` (Eq. 3-34), ``J = 2I``
     (Eq. 3-35), ``E, G = V_s/(V + V_s) E_mat, G_mat`` (Eq. 3-36/3-37), ``m_cell = ρ V_s + m``
     (Eq. 3-24), ``F = (π/2) p r²`` (Eq. 3-39).  A compiled loop: the NumPy expressions it
     replaces were some forty array operations on a few hundred cells, 0.06 ms at every
-    step while the gas changes.  A cell in the state of the one before it (the cells of
-    one inflation) takes its column (the same numbers: the same operations on the same
-    inputs), without the cube roots."""
+    step while the gas changes.  A cell in the effective state of the one before it (the
+    cells of one inflation) takes its column (the same numbers: the same operations on the
+    same inputs), without the cube roots."""
     four_pi = 4.0 * math.pi
     shell = 3.0 * wall_volume / four_pi
     wall_mass = density * wall_volume
-    for c in range(m.shape[0]):
-        if c and m[c] == m[c - 1] and temp[c] == temp[c - 1] and factor[c] == factor[c - 1]:
+    per_cell_t = temperature.shape[0] > 1
+    per_cell_rigid = rigid_mass.shape[0] > 1
+    last_m = last_t = last_f = math.nan
+    for c in range(m_gas.shape[0]):
+        code = kind[c]
+        m = m_gas[c]
+        t = temperature[c] if per_cell_t else temperature[0]
+        if not (FLEXIBLE <= code <= ACTUATOR and m >= lowest and math.isfinite(m)
+                and t > 0.0 and math.isfinite(t)):
+            return False
+        m = max(m, 0.0)
+        f = 1.0
+        if code == RIGID:
+            m = rigid_mass[c] if per_cell_rigid else rigid_mass[0]
+            if not (rigid_factor > 0.0 and math.isfinite(rigid_factor) and m >= 0.0 and math.isfinite(m)):
+                return False
+            t, f = design_temperature, rigid_factor
+        elif code == BROKEN:
+            m = 0.0
+        codes[c] = code
+        if m == last_m and t == last_t and f == last_f:
             for k in range(out.shape[0]):
                 out[k, c] = out[k, c - 1]
             continue
-        volume = m[c] * gas_constant * temp[c] / pressure
+        last_m, last_t, last_f = m, t, f
+        volume = m * gas_constant * t / pressure
         radius = np.cbrt(3.0 * volume / four_pi)
         outer = np.cbrt(radius ** 3 + shell)
         inertia = math.pi / 64.0 * (outer ** 4 - radius ** 4) + beam_area * (radius * radius)
         fraction = wall_volume / (volume + wall_volume)
-        cell_mass = wall_mass + m[c]
-        out[0, c] = volume
-        out[1, c] = radius
-        out[2, c] = outer
-        out[3, c] = outer - radius
-        out[4, c] = 2.0 * outer
-        out[5, c] = beam_area
-        out[6, c] = inertia
-        out[7, c] = inertia
-        out[8, c] = 2.0 * inertia
-        out[9, c] = fraction * e_mat * factor[c]
-        out[10, c] = fraction * g_mat * factor[c]
-        out[11, c] = cell_mass
-        out[12, c] = cell_mass / 12.0
-        out[13, c] = pressure
-        out[14, c] = 0.5 * math.pi * pressure * (radius * radius)
+        cell_mass = wall_mass + m
+        out[0, c] = m
+        out[1, c] = t
+        out[2, c] = volume
+        out[3, c] = radius
+        out[4, c] = outer
+        out[5, c] = outer - radius
+        out[6, c] = 2.0 * outer
+        out[7, c] = beam_area
+        out[8, c] = inertia
+        out[9, c] = inertia
+        out[10, c] = 2.0 * inertia
+        out[11, c] = fraction * e_mat * f
+        out[12, c] = fraction * g_mat * f
+        out[13, c] = cell_mass
+        out[14, c] = cell_mass / 12.0
+        out[15, c] = pressure
+        out[16, c] = 0.5 * math.pi * pressure * (radius * radius)
+    return True
 
 
 def ruptured_cells(props, limit):
