@@ -287,7 +287,7 @@ class StructuralModel:
             raise InvalidInput(f"geometric {geometric!r} is not one of {', '.join(GEOMETRIC_TANGENTS)}")
         p = self.sections(t)
         kl_e00, kl, ea = self._edge_stiffness(p)
-        if self.kernel == "compiled" and self.formulation.compiled:
+        if self._forces_compiled:
             return self._evaluate_compiled(p, state, tangent, geometric, kl_e00, kl, ea)
         kin = self.kinematics(state)
         f_local = np.matmul(kl, kin.d[:, :, None])[:, :, 0]
@@ -332,19 +332,26 @@ class StructuralModel:
             K = self.pattern.assemble_matrix(stiffness)
         return Evaluation(f, K, C, self._strain_energy(p, d, f_local, kl_e00), float(power))
 
+    @property
+    def _forces_compiled(self) -> bool:
+        """Whether the compiled per-edge loop evaluates the internal forces: the compiled
+        kernel and a formulation it implements."""
+        return self.kernel == "compiled" and self.formulation.compiled
+
     def _edge_stiffness(self, p):
         """``(k_00 per element, K_l per edge, Σ EA per edge)``, cached per sections object:
         the deformational stiffness summed over parallel elements, as its four summed
-        rigidities (E, 4) for the compiled kernel (:func:`structure.beams.summed_deformational_stiffness`,
-        one pass) and as the (E, 7, 7) matrices for the NumPy path
-        (:func:`structure.beams.deformational_rigidities` summed, then expanded)."""
+        rigidities (E, 4) for the compiled force loop and as the (E, 7, 7) matrices for the
+        NumPy one (:func:`structure.beams.stiffness_of_rigidities`).  The sum in one compiled
+        pass with the compiled kernel (:func:`structure.beams.summed_deformational_stiffness`),
+        else :func:`structure.beams.deformational_rigidities` summed (the same numbers)."""
         if self._stiffness_cache is None or self._stiffness_cache[0] is not p:
             if self.kernel == "compiled":
-                stiffness = summed_deformational_stiffness(p, self._edge_of, len(self._edge_nodes))
+                k00, k, ea = summed_deformational_stiffness(p, self._edge_of, len(self._edge_nodes))
             else:
-                k = deformational_rigidities(p)
-                stiffness = (k[:, 0].copy(), stiffness_of_rigidities(self._sum_over_edges(k)),
-                             self._edge_sum @ (p.E * p.A))
+                rigidities = deformational_rigidities(p)
+                k00, k, ea = rigidities[:, 0].copy(), self._sum_over_edges(rigidities), self._edge_sum @ (p.E * p.A)
+            stiffness = (k00, k if self._forces_compiled else stiffness_of_rigidities(k), ea)
             self._stiffness_cache = (p, stiffness)
         return self._stiffness_cache[1]
 
