@@ -406,16 +406,19 @@ def _lumped_nodal_sums(mass, J, A, element_nodes, nodal):
     the translations and rotary inertias ``m J/(2A)`` (kg m²) on the rotations
     (:func:`structure.beams.lumped_mass`, the same products) of the elements of mass ``mass``:
     all ``a`` ends in element order, then all ``b`` ends (the order of the NumPy path's
-    ``bincount``)."""
-    nodal[:, :] = 0.0
+    ``bincount``).  Summed into the first translation and rotation of each node, then
+    copied to the other two (11×11×2: 12 → 9 µs)."""
+    nodal[:, 0] = 0.0
+    nodal[:, 3] = 0.0
     for end in range(2):
         for e in range(element_nodes.shape[0]):
             node = element_nodes[e, end]
             m = 0.5 * mass[e]
-            j = m * J[e] / A[e]
-            for k in range(3):
-                nodal[node, k] += m
-                nodal[node, 3 + k] += j
+            nodal[node, 0] += m
+            nodal[node, 3] += m * J[e] / A[e]
+    for node in range(nodal.shape[0]):
+        nodal[node, 1] = nodal[node, 2] = nodal[node, 0]
+        nodal[node, 4] = nodal[node, 5] = nodal[node, 3]
 
 
 class LumpedMass(_ConstantMass):
