@@ -415,11 +415,14 @@ def _add_geometric_tangent(f, d, Ta, Tb, GT, q_local, length, Rr, K, Kl, P, HB, 
 
 
 @njit(cache=True, error_model="numpy")
-def edge_tangents(x, R, v, edge_nodes, frame0, rigidities, ea, beta, damping, stiffness, consistent):
+def edge_tangents(x, R, v, edge_nodes, frame0, rigidities, ea, beta, damping, stiffness, consistent,
+                  damping_weight=0.0):
     """Per-edge tangents (global components), no (e, 12, 12) temporaries (the element matrices
     are 105 MB each at 100×100×2):
 
-    - ``damping`` (e, 12, 12) ← ``β Bᵀ K_l B`` unless ``beta`` is 0;
+    - ``damping`` (e, 12, 12) ← ``β Bᵀ K_l B`` unless ``beta`` is 0 or ``damping`` has no
+      rows; then ``damping_weight`` ``w`` times it is added to the stiffness instead,
+      ``(1 + w β) Bᵀ K_l B`` (the Newton matrix's ``K + γ' C`` in one array);
     - ``stiffness`` (e, 12, 12) ← ``Bᵀ K_l B`` plus the geometric stiffness of the local
       forces: with ``consistent``, the consistent ∂Bᵀ/∂p : (f_l + f_d)
       (:func:`_add_geometric_tangent`); otherwise the axial term ``N/l (I − r1 r1ᵀ)`` of
@@ -449,6 +452,7 @@ def edge_tangents(x, R, v, edge_nodes, frame0, rigidities, ea, beta, damping, st
     k_rate = np.empty(7)
     pv = np.empty(12)
     K_l = np.zeros((7, 7))          # its zero entries stay zero
+    material_scale = 1.0 + damping_weight * beta
     for e in range(edge_nodes.shape[0]):
         a, b = edge_nodes[e, 0], edge_nodes[e, 1]
         length = _edge_geometry(x, R, a, b, frame0[e], Rr, Ta, Tb, GT, d, work, vec, q_local)
@@ -465,10 +469,14 @@ def edge_tangents(x, R, v, edge_nodes, frame0, rigidities, ea, beta, damping, st
         _matmul(K_l, Bg, KB, False)
         K = stiffness[e]
         _matmul(Bg, KB, K, True)
-        if beta != 0.0:
+        if beta != 0.0 and damping.shape[0]:
             for i in range(12):
                 for j in range(12):
                     damping[e, i, j] = beta * K[i, j]
+        elif beta != 0.0 and damping_weight != 0.0:
+            for i in range(12):
+                for j in range(12):
+                    K[i, j] *= material_scale
         # local forces whose geometric stiffness is added in the consistent form
         for i in range(7):
             f[i] = 0.0

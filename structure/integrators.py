@@ -196,14 +196,14 @@ class GeneralizedAlpha:
 
     def _factorize(self, t, state, M, h):
         self.stats.force_evaluations += 1
-        ev = self.model.evaluate(t, state, tangent=True, geometric=self.s.geometric_stiffness)
         bp = (1.0 - self.am) / (h * h * self.beta * (1.0 - self.af))
         gp = self.gamma / (h * self.beta)
-        # S on the model's fixed sparsity pattern, so the symbolic analysis is reused
+        # K + γ' C_β summed per edge, then S on the model's fixed sparsity pattern, so the
+        # symbolic analysis is reused
+        ev = self.model.evaluate(t, state, tangent=True, geometric=self.s.geometric_stiffness,
+                                 damping_weight=gp)
         pattern = self.model.pattern
         S = (bp + gp * self.model.alpha) * pattern.values(M) + pattern.values(ev.K)
-        if ev.C_beta is not None:
-            S += gp * pattern.values(ev.C_beta)
         self._lu.factorize(S)
         self._factored = True
         self._lu_h = h

@@ -267,13 +267,18 @@ class StructuralModel:
         return self._kinematics(state)
 
     def evaluate(self, t: float, state: State, tangent: bool = False,
-                 geometric: str = "consistent") -> Evaluation:
+                 geometric: str = "consistent", damping_weight: float | None = None) -> Evaluation:
         """Internal force ``f_int + beta Bᵀ K_l B v`` (N, N m; n*6) and, if asked,
         the stiffness tangent and the stiffness-damping matrix ``beta Bᵀ K_l B``.
 
         ``geometric``: the geometric stiffness in the tangent, ``"consistent"`` (the
         exact derivative of ``f_int``) or ``"axial"`` (its axial-force term only,
         about 4x cheaper; for mass-dominated Newton matrices).
+
+        ``damping_weight`` ``w`` (s⁻¹): the tangent comes as ``K + w C_β`` in ``K``, summed per
+        edge and assembled once, and ``C_beta`` is ``None`` (the Newton matrix's stiffness
+        and damping parts, ``w = γ'``: one (edges, 12, 12) array and one assembly fewer,
+        69 MB and 0.1 s a factorisation at 100×100×2).
 
         Per edge, ``f_l = K d - (Σ EA) e_axial`` with ``K = Σ K_l`` over the edge's
         elements: the axial force ``Σ EA/L0 (l - L0)`` of parallel elements.
@@ -287,8 +292,10 @@ class StructuralModel:
             raise InvalidInput(f"geometric {geometric!r} is not one of {', '.join(GEOMETRIC_TANGENTS)}")
         p = self.sections(t)
         kl_e00, kl, ea = self._edge_stiffness(p)
+        fused = damping_weight is not None and self.beta != 0.0
         if self._forces_compiled:
-            return self._evaluate_compiled(p, state, tangent, geometric, kl_e00, kl, ea)
+            return self._evaluate_compiled(p, state, tangent, geometric, kl_e00, kl, ea,
+                                           damping_weight if fused else None)
         kin = self.kinematics(state)
         f_local = np.matmul(kl, kin.d[:, :, None])[:, :, 0]
         f_local[:, 0] -= ea
@@ -303,7 +310,10 @@ class StructuralModel:
         K = C = None
         if tangent:
             Km = element_tangent(kin, kl)
-            C = self.pattern.assemble_matrix(self.beta * Km) if self.beta else None
+            if fused:
+                Km *= 1.0 + damping_weight * self.beta
+            elif self.beta:
+                C = self.pattern.assemble_matrix(self.beta * Km)
             Kg = self.formulation.geometric_tangent(kin, f_local, geometric)
             if Kg is not None and self.beta:     # the damping forces' own, always consistent
                 Kg += self.formulation.geometric_tangent(kin, f_damp, "consistent")
@@ -312,8 +322,9 @@ class StructuralModel:
             K = self.pattern.assemble_matrix(Km)
         return Evaluation(f, K, C, self._strain_energy(p, kin.d, f_local, kl_e00), power)
 
-    def _evaluate_compiled(self, p, state, tangent, geometric, kl_e00, kl, ea):
-        """:meth:`evaluate` through the compiled per-edge loop (:mod:`structure.corotational_kernel`)."""
+    def _evaluate_compiled(self, p, state, tangent, geometric, kl_e00, kl, ea, damping_weight):
+        """:meth:`evaluate` through the compiled per-edge loop (:mod:`structure.corotational_kernel`);
+        ``damping_weight``: ``None``, or the weight of the damping matrix summed into ``K``."""
         n_edges = len(self._edge_nodes)
         force = np.empty((n_edges, 12))
         d = np.empty((n_edges, 7))
@@ -324,10 +335,12 @@ class StructuralModel:
         K = C = None
         if tangent:
             stiffness = np.empty((n_edges, 12, 12))
-            damping = np.empty((n_edges if self.beta else 0, 12, 12))
+            separate = self.beta != 0.0 and damping_weight is None
+            damping = np.empty((n_edges if separate else 0, 12, 12))
             edge_tangents(state.x, state.rot, state.v, self._edge_nodes, self._edge_frame0, kl, ea,
-                          self.beta, damping, stiffness, geometric == "consistent")
-            C = self.pattern.assemble_matrix(damping) if self.beta else None
+                          self.beta, damping, stiffness, geometric == "consistent",
+                          0.0 if damping_weight is None else damping_weight)
+            C = self.pattern.assemble_matrix(damping) if separate else None
             del damping
             K = self.pattern.assemble_matrix(stiffness)
         return Evaluation(f, K, C, self._strain_energy(p, d, f_local, kl_e00), float(power))

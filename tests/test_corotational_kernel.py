@@ -49,6 +49,24 @@ def test_compiled_kernel_reproduces_the_numpy_path(geometric):
     assert a.damping_power == pytest.approx(b.damping_power, rel=1e-12)
 
 
+@pytest.mark.parametrize("kernel", ["compiled", "numpy"])
+@pytest.mark.parametrize("geometric", ["axial", "consistent"])
+def test_the_tangent_with_its_damping_summed_per_edge_is_k_plus_w_c(kernel, geometric):
+    # evaluate(damping_weight=w) sums w C_β into K per edge (one assembly): the sum of the
+    # separate matrices, to round-off (the material part scaled by 1 + w β, 1e-12 relative)
+    lattice, models = twin_models()
+    model = models[kernel]
+    state = stressed_moving_state(model, lattice.edge_length)
+    w = 1.7e3                   # γ' = γ/(β h) of a 1 ms step, 1/s
+    apart = model.evaluate(0.5, state, tangent=True, geometric=geometric)
+    fused = model.evaluate(0.5, state, tangent=True, geometric=geometric, damping_weight=w)
+    expected = apart.K + w * apart.C_beta
+    assert fused.C_beta is None
+    assert abs(fused.K - expected).max() < 1e-12 * abs(expected).max()
+    assert abs(w * apart.C_beta).max() > 0.1 * abs(apart.K).max()     # a weight that shows
+    assert np.array_equal(fused.f_int, apart.f_int)
+
+
 def test_compiled_damping_matrix_is_the_derivative_of_the_damping_force():
     lattice, models = twin_models()
     model = models["compiled"]
