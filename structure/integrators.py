@@ -37,7 +37,7 @@ import scipy.sparse.linalg as spla
 from .errors import IntegrationFailed, InvalidInput
 from .factorization import DEFAULT_PRECISION, DEFAULT_SOLVER, PRECISIONS, SOLVERS, NewtonFactorization
 from .model import State, StructuralModel
-from .rotations import cross
+from .rigid_modes import add_rigid_motion, centred_positions, resultants, rigid_modes, transposed_product
 
 #: Growth of the step in one go while no step of the run has been rejected and the error
 #: estimate allows it (else doubling).  Every new step size costs a factorisation of the
@@ -156,6 +156,7 @@ class GeneralizedAlpha:
         self.dissipated = 0.0
         self._fixed = np.ones(model.frame.n_dof, dtype=bool)
         self._fixed[model.free] = False
+        self._translational = (model.free % 6) < 3      # the free DOF that are translations
         self.last_iterations = 0
         self._predictor_choice = None     # index of the last compared predictors' winner
         self._predictor_age = 0
@@ -229,8 +230,7 @@ class GeneralizedAlpha:
             trial = model.displaced(self.state, dq)
             trial.v = v1.reshape(-1, 6)
             self._factorize(t1, trial, M, h)
-        trans = np.zeros(len(free), dtype=bool)
-        trans[(free % 6) < 3] = True
+        trans = self._translational
         limit = s.newton_tol * s.tolerance
         previous = np.inf
         growing = 0
@@ -355,41 +355,25 @@ class GeneralizedAlpha:
         """
         if self.model.held_nodes.size:
             return self._lu.solve(-r)
-        n = len(x)
         if self._rigid_cache is None:
-            phi = np.zeros((n, 6, 6))
-            phi[:, range(6), range(6)] = 1.0
-            self._rigid_cache = (None, None, phi)
+            self._rigid_cache = (None, None, np.zeros((len(r), 6)))
         if self._rigid_cache[0] is not M:                   # a new mass matrix: its masses
             self._rigid_cache = (M, self.model.nodal_masses(t), self._rigid_cache[2])
         _, m, phi = self._rigid_cache
         x, Q = self.model.formulation.rigid_motion_frame(self.model.frame, self._lu_x, x, m)
-        rel = x - (m[:, None] * x).sum(0) / m.sum()
-        # translations of the rotation modes: e_k × (x - x_c)
-        phi[:, 1, 3], phi[:, 2, 3] = -rel[:, 2], rel[:, 1]
-        phi[:, 0, 4], phi[:, 2, 4] = rel[:, 2], -rel[:, 0]
-        phi[:, 0, 5], phi[:, 1, 5] = -rel[:, 1], rel[:, 0]
-        phi = phi.reshape(6 * n, 6)
+        # the products with Φ in closed form, one compiled pass each (structure/rigid_modes.py),
+        # and the sums without BLAS, whose threads wait on the solver's on a shared machine
+        rel = centred_positions(x, m)
+        rigid_modes(rel, phi)
         M_phi = M @ phi
-        # the 6-vector products with Φ in closed form and the sums without BLAS, whose
-        # threads wait on the solver's on a shared machine (100×100×2: 100 ms a correction)
-        A_inv = np.linalg.inv(np.einsum("ij,ik->jk", phi, M_phi))
-
-        def modes_T(v):               # Φᵀ v = (Σ f, Σ (x - x_c) × f + m) over the nodes
-            v = v.reshape(n, 2, 3)
-            return np.concatenate([v[:, 0].sum(0), cross(rel, v[:, 0]).sum(0) + v[:, 1].sum(0)])
-
-        def modes(c):                 # Φ c: translations c_t + c_r × (x - x_c), rotations c_r
-            out = np.empty((n, 2, 3))
-            out[:, 0] = c[:3] + cross(c[3:], rel)
-            out[:, 1] = c[3:]
-            return out.ravel()
-        rigid = A_inv @ modes_T(r)
+        A_inv = np.linalg.inv(resultants(rel, M_phi))
+        rigid = A_inv @ resultants(rel, r[:, None])[:, 0]
         # M Φ c as (M Φ) c, and Φᵀ M δ as (M Φ)ᵀ δ (M symmetric): no further product with M
         rest = (r - M_phi @ rigid).reshape(-1, 3) @ Q            # Qᵀ on every 3-vector
         deformation = (self._lu.solve(-rest.ravel()).reshape(-1, 3) @ Q.T).ravel()
-        deformation -= modes(A_inv @ np.einsum("ij,i->j", M_phi, deformation))
-        return deformation - modes(rigid) / mass_factor
+        add_rigid_motion(rel, A_inv @ transposed_product(M_phi, deformation), -1.0, deformation)
+        add_rigid_motion(rel, rigid, -1.0 / mass_factor, deformation)
+        return deformation
 
     def _error(self, a1, h):
         """Local displacement error estimate (m) on translational DOF."""
