@@ -328,7 +328,8 @@ def _refuse_cell_state(m, temp, kind, rigid_factor, m_rigid, design):
     if not np.all(np.isfinite(temp) & (temp > 0.0)):
         raise InvalidInput("temperature must be positive and finite for every cell")
     rigid = kind_codes(kind, m.shape[0]) == RIGID
-    _positive("rigid_factor", rigid_factor)
+    if rigid.any():                   # (the rigid inputs are checked only where a cell is rigid)
+        _positive("rigid_factor", rigid_factor)
     m_rigid = np.broadcast_to(m_rigid, m.shape)[rigid]
     if not np.all(np.isfinite(m_rigid) & (m_rigid >= 0.0)):
         raise InvalidInput("rigid_gas_mass must be finite and >= 0 kg")

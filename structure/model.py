@@ -278,7 +278,7 @@ class StructuralModel:
         ``damping_weight`` ``w`` (s⁻¹): the tangent comes as ``K + w C_β`` in ``K``, summed per
         edge and assembled once, and ``C_beta`` is ``None`` (the Newton matrix's stiffness
         and damping parts, ``w = γ'``: one (edges, 12, 12) array and one assembly fewer,
-        69 MB and 0.1 s a factorisation at 100×100×2).
+        105 MB and 0.2 s a factorisation at 100×100×2).
 
         Per edge, ``f_l = K d - (Σ EA) e_axial`` with ``K = Σ K_l`` over the edge's
         elements: the axial force ``Σ EA/L0 (l - L0)`` of parallel elements.
