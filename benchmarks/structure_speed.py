@@ -210,5 +210,5 @@ def scaling_table(sizes=(5, 11, 21, 41, 100), span=2.0, repeats=3):
                 slope = np.polyfit(dof[first:], cost[first:], 1)[0]
                 n0, n1 = sizes[first], sizes[len(runs) - 1]
                 rows.append((f"cost exponent against DOF, {label}, n = {n0}…{n1}", None,
-                             f"{slope:.2f}", "target ≤ 1.15 (11…100)" if first else ""))
+                             f"{slope:.3f}", "target ≤ 1.15 (11…100)" if first else ""))
     return rows
