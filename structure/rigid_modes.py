@@ -9,7 +9,7 @@ whose nodal translations are ``e_k × r_i`` and nodal rotations ``e_k``.  So
   forces ``f_i`` and moments ``m_i``.
 
 The Newton correction of :class:`structure.integrators.GeneralizedAlpha` splits them off
-(docs/modelling.md, "Newton matrix"); these loops do its products in one pass over the
+(docs/modelling.md, "No spurious momentum"); these loops do its products in one pass over the
 nodes each (100×100×2: about 18 → 9 ms a correction beside its 46 ms solve).
 """
 
@@ -29,10 +29,12 @@ def centred_positions(x, masses):
         total += masses[i]
         for k in range(3):
             centre[k] += masses[i] * x[i, k]
+    for k in range(3):
+        centre[k] /= total
     out = np.empty_like(x)
     for i in range(x.shape[0]):
         for k in range(3):
-            out[i, k] = x[i, k] - centre[k] / total
+            out[i, k] = x[i, k] - centre[k]
     return out
 
 
