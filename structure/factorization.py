@@ -51,12 +51,12 @@ else double.  The factor only sets Newton's rate of convergence, as a factor kep
 earlier configuration does: every residual is evaluated in double precision and Newton
 stops on the size of its corrections, so the converged step is the same to the factor's
 relative error (about ``κ₂(S) 2⁻²⁴``) times the last correction.  Measured on the
-adaptive inflation of sheets (first 2 s, tolerance 1 mm; ``benchmarks/README.md``):
-100×100×2 (183,618 DOF) factorises in 0.6× the time, solves in 0.7×, runs in 0.7× and
-peaks at 1.34 against 1.64 GB; its positions move by 2.3e-5 m.  On 41×41×2 the positions
-move by 5.7e-5 m, 0.5 % of the run's own error against a reference at tolerance 10 µm
-(1.04e-2 m either way, 1.2e-7 m apart); there a Newton iteration with the single factor
-contracted too slowly once, and two more factorisations were made (12 against 10).
+adaptive inflation of sheets (first 2 s, tolerance 1 mm; ``benchmarks/README.md``,
+docs/accuracy.md): 100×100×2 (183,618 DOF) runs in 0.66–0.68× the time and peaks at 1.22
+against 1.49 GB; its positions move by 2.7e-5 m.  On 41×41×2 the positions move by
+2.5e-5 m, 0.25 % of the run's own error against a reference at tolerance 10 µm (1.04e-2 m
+either way); there a Newton iteration with the single factor contracted too slowly once,
+and one more factorisation was made (11 against 10).
 Below about 20,000 DOF the factorisation is not what a step costs, and double keeps every
 scene's results as they were.
 
