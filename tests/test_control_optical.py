@@ -45,6 +45,10 @@ def test_forward_difference_error_is_half_step_times_second_derivative():
     np.testing.assert_allclose(J[:, 1], exact[:, 1], rtol=1e-10)
     with pytest.raises(InvalidInput):
         finite_difference_sensitivity(response, u0, 0.0)
+    # Taylor: the backward difference's error is −h/2 · ∂²r/∂u0², the mirror of the forward one.
+    back = finite_difference_sensitivity(response, u0, h, backward=[True, False])
+    np.testing.assert_allclose(back[:, 0] - exact[:, 0], -h / 2 * 2 * quad, rtol=1e-6)
+    np.testing.assert_allclose(back[:, 1], J[:, 1], rtol=0, atol=0)
 
 
 def test_regularised_step_and_unreachable_patterns():
@@ -79,7 +83,7 @@ def test_tilt_sensitivity_is_mirror_symmetric_and_linear():
     opposite amounts (the dish is symmetric under x -> -x), and halving the difference step
     changes the sensitivity by <1 % (forward differences: error ~ h/2 * second derivative)."""
     sim = ControlSimulation(_small_dish("control.cycles=1", "scene.duration=1 s"))
-    state = sim._static(0.0, sim.structure.model.initial_state())
+    state = sim.equilibrium(0.0, sim.structure.model.initial_state())
     u = np.zeros(sim.top.size)
     J = sim.tilt_sensitivity(1.0, state, u)
     centre = 12                                     # cell (2, 2) of the 5 x 5 layer

@@ -92,3 +92,35 @@ def test_pointing_needs_an_orbit_and_a_bus_in_the_lattice(tmp_path):
     path.write_text(POINTING.replace("[14, 15, 20, 21]", "[14, 15, 20, 999]"))
     with pytest.raises(ScenarioError, match=r"control\.pointing\.bus_nodes\[3\]|bus_nodes"):
         load_scene(path)
+
+
+def test_pointing_at_the_primary(tmp_path):
+    """``target = "primary"``: the wheels turn the dish axis onto the sub-spacecraft point,
+    direction −r̂ (structure.control.pointing.target_direction).  Checked against what the
+    dataset says independently: the recorded pointing_error is the angle between Q â (from
+    attitude_quaternion, body → orbit, w-first) and −com_position to 1e-9 rad (the quaternion
+    is the best-fit rotation of the same sample); and the first command turns the axis
+    towards the target: the orbit-frame torque has a positive component along û × d̂, the
+    axis about which the shortest turn runs (the law is −K σ_BR − P ω with σ_BR along −k̂)."""
+    from scipy.spatial.transform import Rotation
+
+    path = tmp_path / "pointing_test.toml"
+    path.write_text(POINTING.replace('period = "2 s"', 'period = "2 s"\ntarget = "primary"')
+                    .replace('duration = "60 s"', 'duration = "20 s"'))
+    sim = build_simulation(load_scene(path))
+    rec = Recorder()
+    sim.run(rec)
+    error = np.array([v for _, v in rec._samples["pointing_error"]])
+    q = np.array([v for _, v in rec._samples["attitude_quaternion"]])
+    r = np.array([v for _, v in rec._samples["com_position"]])
+    axis = Rotation.from_quat(q, scalar_first=True).apply([0.0, 0.0, 1.0])
+    d = -r / np.linalg.norm(r, axis=1)[:, None]
+    expected = np.arctan2(np.linalg.norm(np.cross(axis, d), axis=1), np.sum(axis * d, axis=1))
+    assert error[0] > 0.1                      # the dish starts on the Sun, far from nadir
+    np.testing.assert_allclose(error, expected, rtol=0, atol=1e-9)
+    torque = np.array([v for _, v in rec._samples["wheel_torque"]])
+    first = next(i for i, u in enumerate(torque) if np.any(u))
+    turn = np.cross(axis[first], d[first])
+    body_torque = torque[first]
+    orbit_torque = Rotation.from_quat(q[first], scalar_first=True).apply(body_torque)
+    assert orbit_torque @ turn > 0.0

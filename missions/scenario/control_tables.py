@@ -7,6 +7,7 @@ which puts them into the whole file's table.
 from __future__ import annotations
 
 from missions.scenario.fields import REQUIRED, Choice, Field, Integer, IntList, Quantity, Table, Vector
+from structure.control.pointing import POINTING_TARGETS
 from structure.control.shape_control import CONTROL_LAWS
 
 GAINS = Table("control.gains", {
@@ -21,7 +22,9 @@ POINTING = Table("control.pointing", {
     "bus_nodes": Field(IntList(minimum=0), REQUIRED,
                        "node ids of the rigid bus that carries the reaction wheels (3 or more, "
                        "not on one line)"),
-    "target": Field(Choice("sun"), "sun", "what the dish axis (+z of the lattice) points at"),
+    "target": Field(Choice(*POINTING_TARGETS), "sun",
+                    "what the dish axis points at: the Sun, or the primary's sub-spacecraft "
+                    "surface point (nadir)"),
     "natural_frequency": Field(Quantity("rate", 0, exclusive=True), "0.02 / s",
                                "closed-loop natural frequency ω_n of the MRP feedback [rad/s]"),
     "damping": Field(Quantity("dimensionless", 0, exclusive=True), 1.0,

@@ -1,14 +1,13 @@
 """The shape-control loop of a ``[control]`` scene (docs/control.md, thesis §3.4, §4.2.2).
 
 One velocity-form PID (:class:`structure.control.shape_control.VelocityPID`) per top cell.
-Its control variable ``u_j`` [kg] is the gas moved into top cell ``j`` from the
-cell under it (``+u_j`` into the top cell, ``−u_j`` from the one below, through
+Its control variable ``u_j`` [kg] is the gas moved into top cell ``j`` from the cell under
+it (``+u_j`` into the top cell, ``−u_j`` from the one below, through
 :attr:`structure.cells.array.CellArray.control_gas`: mass-conserving pair by pair).
 
-The error (``control_error``) is the z-distance of each top cell's top-face
-centre to the target surface, ``e_j = z_target(x_j, y_j) − z_j``, in a frame
-with its origin at the dish centre (thesis Fig. 3-33;
-:func:`structure.control.shape_control.dish_centre`).
+The error (``control_error``) is the z-distance of each top cell's top-face centre to the
+target surface, ``e_j = z_target(x_j, y_j) − z_j``, in a frame with its origin at the dish
+centre (thesis Fig. 3-33; :func:`structure.control.shape_control.dish_centre`).
 
 What each PID is fed — the local curvature error
 ------------------------------------------------
@@ -26,61 +25,55 @@ error map, so each PID is fed
 
     s_j = Σ_{k ∈ N(j)} (e_j − e_k)      [m]
 
-over the (up to four) edge neighbours ``N(j)`` of top cell ``j`` — the negative
-graph Laplacian of the height-error map, zero when the surface matches the
-target up to the rigid offset fixed by the origin.  The sensitivity ``∂s/∂u``
-has eigenvalues of one sign (real parts in [0, 0.37]·g on the 9×9×2 dish), and
-the loop converges with the thesis's gains.
+over the (up to four) edge neighbours ``N(j)`` of top cell ``j`` — the negative graph
+Laplacian of the height-error map, zero when the surface matches the target up to the rigid
+offset fixed by the origin.  The sensitivity ``∂s/∂u`` has eigenvalues of one sign (real
+parts in [0, 0.37]·g on the 9×9×2 dish), and the loop converges with the thesis's gains.
 
 Units of the gains.  The PID works in normalised units: ``s`` over the
 plane-section estimate ``g`` of its sensitivity and the action in kg,
 
     u_j = PID(s_j) / g,     g = 2 L / (3 m₀)    [m kg⁻¹],
 
-with ``L`` the cell edge and ``m₀`` the inflated gas mass of a cell.  (Moving
-``δ`` kg from top to bottom changes the radii by ∓δ/(3 m₀), the two layers'
-strains by 2δ/(3 m₀), the bending angle per cell by δ/(3 m₀) — half the strain
-difference, the fold estimate of docs/control.md — and the discrete Laplacian
-of a surface of that curvature by 2 L δ/(3 m₀).)  So ``Kp = 0.5`` moves, per
-control period, half the gas that the plane-section estimate says would remove
-the curvature error; ``Ki`` and ``Kd`` are the integral and derivative times
-in seconds (see :mod:`structure.control.shape_control`).
+with ``L`` the cell edge and ``m₀`` the inflated gas mass of a cell.  (Moving ``δ`` kg from
+top to bottom changes the radii by ∓δ/(3 m₀), the two layers' strains by 2δ/(3 m₀), the
+bending angle per cell by δ/(3 m₀) — half the strain difference, the fold estimate of
+docs/control.md — and the discrete Laplacian of a surface of that curvature by
+2 L δ/(3 m₀).)  So ``Kp = 0.5`` moves, per control period, half the gas that the plane-section
+estimate says would remove the curvature error; ``Ki`` and ``Kd`` are the integral and
+derivative times in seconds (see :mod:`structure.control.shape_control`).
 
-Actions are limited so that no cell is drained: ``−m_top ≤ u_j ≤ m_below``
-(the schedule's gas of the two cells), with the PID's state clamped to the
-limit (velocity-form anti-windup).
+Actions are limited so that no cell is drained: ``−m_top ≤ u_j ≤ m_below`` (the schedule's
+gas of the two cells), with the PID's state clamped to the limit (velocity-form
+anti-windup).
 
-Settling.  Each control cycle ``n`` measures the error at ``t_n = n τ``,
-updates the PIDs and then lets the structure respond until ``t_{n+1}``:
-``settle = "static"`` solves for equilibrium (:func:`structure.solvers.static.solve_static`,
-fast); ``"dynamic"`` integrates the equation of motion over the period with
-generalised-α (faithful: the gas step excites vibrations that the next
-measurement sees).  The loop starts from the inflated flat sheet settled
-statically.  Without ``period`` (static settling only) τ = :data:`DEFAULT_PERIOD`.
+Settling.  Each control cycle ``n`` measures the error at ``t_n = n τ``, updates the PIDs
+and then lets the structure respond until ``t_{n+1}``: ``settle = "static"`` solves for
+equilibrium (:func:`structure.solvers.static.solve_static`, fast); ``"dynamic"`` integrates
+the equation of motion over the period with generalised-α (faithful: the gas step excites
+vibrations that the next measurement sees).  The loop starts from the inflated flat sheet
+settled statically.  Without ``period`` (static settling only) τ = :data:`DEFAULT_PERIOD`.
 
 The optical law (``law = "optical_least_squares"``)
 ---------------------------------------------------
-Sun sensors on the top faces measure their normals; the residual is their tilt
-from the normals that send the face-centre rays through the focus (the
-paraboloid's f, or R/2 for a sphere, above the dish centre;
-:func:`structure.control.shape_control.tilt_residual`).  The sensitivity ``J = ∂r/∂u`` is taken
-by forward differences through the static solver (one solve per top cell, a
-transfer of :data:`FD_STEP` of a cell's gas, from the current equilibrium), at
-the first cycle and again whenever a transfer has moved by more than
-:data:`RELINEARISE` of a cell's gas since (the tilts are nonlinear in the gas: a
-sensitivity kept from the flat sheet diverges after four cycles on
-``paraboloid_fd066``; docs/control.md); each cycle adds the regularised
-least-squares step of :class:`structure.control.shape_control.Controllability` (ρ =
+Sun sensors on the top faces measure their normals; the residual is their tilt from the
+normals that send the face-centre rays through the focus (the paraboloid's f, or R/2 for a
+sphere, above the dish centre; :func:`structure.control.shape_control.tilt_residual`).  The
+sensitivity ``J = ∂r/∂u`` is taken by one-sided differences through the static solver (one
+solve per top cell, a transfer of :data:`FD_STEP` of a cell's gas, backward where a forward
+step would drain a cell), at the first cycle and again whenever a transfer has moved by
+more than :data:`RELINEARISE` of a cell's gas since (the tilts are nonlinear in the gas: a
+sensitivity kept from the flat sheet diverges after four cycles on ``paraboloid_fd066``;
+docs/control.md); each cycle adds the regularised least-squares step of
+:class:`structure.control.shape_control.Controllability` (ρ =
 :data:`structure.control.shape_control.DEFAULT_REGULARISATION`) to the transfers and clips
-them to the same gas limits as the PID.  The largest and
-smallest singular values of the last ``J`` go into the run's statistics.
+them to the same gas limits as the PID.  The extreme singular values of the last ``J`` go
+into the run's statistics.
 
-Dataset: one sample per cycle, at the cycle time ``n τ`` (``cycles + 1`` samples,
-the last after the last action): ``control_error`` and ``control_action``
-(per cell; NaN error for cells that are not top cells), the error as a
-percentage of the initial range, node positions, gas and the optics of
-:mod:`missions.output.optics`.
-"""
+Dataset: one sample per cycle, at the cycle time ``n τ`` (``cycles + 1`` samples, the last
+after the last action): ``control_error`` and ``control_action`` (per cell; NaN error for
+cells that are not top cells), the error as a percentage of the initial range, node
+positions, gas and the optics of :mod:`missions.output.optics`."""
 
 from __future__ import annotations
 
@@ -233,10 +226,14 @@ class ControlSimulation:
         self.e0: FloatArray | None = None
         #: perf_counter() at the start of :meth:`run` (s): the samples' ``wall_time`` origin.
         self._started = 0.0
-        #: The control law's action ``(t, state, e) -> u`` [kg], chosen once from ``law``.
-        self._act = {"pid": self._act_pid, "optical_least_squares": self._act_optical}[self.law]
+        #: The control law's action ``act(t, state, e) -> u`` [kg] on the height errors ``e``
+        #: [m] of the equilibrium ``state``, chosen once from ``law`` (also flown in orbit).
+        self.act = {"pid": self._act_pid, "optical_least_squares": self._act_optical}[self.law]
+        #: The Sun's direction in the body frame, along which the optical law's ideal
+        #: normals reflect (+z; the heliotropic study tilts it, docs/control.md).
+        self.sun_axis = np.array([0.0, 0.0, 1.0])
         #: How a cycle settles ``(t_next, state) -> state``, chosen once from ``settle``.
-        self._settle = {"static": self._static, "dynamic": self._settle_dynamic}[self.settle]
+        self._settle = {"static": self.equilibrium, "dynamic": self._settle_dynamic}[self.settle]
 
     # -- the runner's interface --------------------------------------------------------
     def static_variables(self) -> Variables:
@@ -282,21 +279,22 @@ class ControlSimulation:
         centres = face_centres(x, self.top_faces)
         normals = face_normals(x, self.top_faces, towards=(0.0, 0.0, 1.0))
         focus = dish_centre(centres) + np.array([0.0, 0.0, self.focus_height])
-        return tilt_residual(normals, ideal_facet_normals(centres, focus))
+        return tilt_residual(normals, ideal_facet_normals(centres, focus, self.sun_axis))
 
     def tilt_sensitivity(self, t: float, state: State, u: FloatArray) -> FloatArray:
         """∂(tilt residual)/∂u (2c, c) [rad kg⁻¹] at the equilibrium ``state`` with transfers
-        ``u``, by forward differences through the static solver; ``u`` is re-applied after."""
+        ``u``, by one-sided differences (module docstring); ``u`` is re-applied after."""
         self._before = self.structure.model.sections(t)     # the sections in equilibrium
 
         def response(v: FloatArray) -> FloatArray:
             self.apply(v)
-            return self.tilts(self._static(t, state).x)
-        J = finite_difference_sensitivity(response, u, FD_STEP * self.inflated_gas)
+            return self.tilts(self.equilibrium(t, state).x)
+        h = FD_STEP * self.inflated_gas
+        J = finite_difference_sensitivity(response, u, h, backward=u + h > self._limits(t)[1])
         self.apply(u)
         return J
 
-    def _static(self, t: float, state: State) -> State:
+    def equilibrium(self, t: float, state: State) -> State:
         """Equilibrium at ``t`` from ``state``; when Newton does not converge in one step
         from the last equilibrium, the change of sections since it is applied in 4, then
         16 load steps (a large control action can carry the shape far)."""
@@ -340,7 +338,7 @@ class ControlSimulation:
         """Settle the inflated sheet, then ``cycles`` control cycles (docs/control.md)."""
         self._started = _time.perf_counter()
         st = self.structure
-        state = self._static(0.0, st.model.initial_state())
+        state = self.equilibrium(0.0, st.model.initial_state())
         if self.settle == "dynamic":
             self.integrator = GeneralizedAlpha(st.model, alpha_settings(self.scene), 0.0, state,
                                                breakpoints=st.breakpoints)
@@ -355,7 +353,7 @@ class ControlSimulation:
             on_progress(t * self.scene.duration / (cycles * self.period))
             if n == cycles:
                 break
-            u = self._act(t, state, e)
+            u = self.act(t, state, e)
             self.cycles_done += 1
             state = self._settle(t + self.period, state)
 

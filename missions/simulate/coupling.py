@@ -326,6 +326,11 @@ class OrbitSimulation(StructureSimulation):
         self.coupling.sample_velocity = v
         super()._record(recorder, t, x, v, energies, iterations)
 
+    def warnings(self) -> list[str]:
+        """The structure run's warnings, then the flight controllers' notes (an event such
+        as the Sun leaving the receiver's acceptance)."""
+        return [*super().warnings(), *self.coupling.hook.notes()]
+
     def statistics(self) -> dict[str, Any]:
         c = self.coupling
         hook = c.hook.statistics() if c.hook.controllers else {}

@@ -64,3 +64,7 @@ class FlightController(Protocol):
     def statistics(self) -> dict[str, Any]:
         """Counts and costs for the run's attributes (cycles, wall time spent)."""
         ...
+
+    def notes(self) -> list[str]:
+        """Lines for the run summary: events the analyst should know of ([] if none)."""
+        ...

@@ -181,3 +181,7 @@ class ControllerHook:
         for c in self.controllers:
             out.update(c.statistics())
         return out
+
+    def notes(self) -> list[str]:
+        """The controllers' lines for the run summary, in order."""
+        return [line for c in self.controllers for line in c.notes()]

@@ -22,6 +22,16 @@ lattice; the focus ``F = c + f ẑ`` above the dish centre ``c``
 physical SRP, else ``S = P c`` of the scene's pressure ``P`` (``c = S⊙ / P⊙``, the same
 light speed as :data:`orbit.srp.SOLAR_PRESSURE_1AU`); the specular reflectivity is
 ``effects.srp.specular``.
+
+**The receiver's acceptance.**  A fixed shape sends the light of a Sun at incidence θ to a
+spot displaced by ``f tan θ`` on the receiver plane; the disc of radius ``r`` catches it
+while ``θ < θ_a = atan(r / f)`` (:func:`acceptance_half_angle`).  Shape cannot widen this
+range in flight: with the receiver fixed in the body frame the ideal off-axis dish differs
+from the on-axis one by a uniform tilt θ/2 of every facet — a rigid rotation, which no gas
+transfer makes (docs/control.md, "Heliotropic shape control").  The attitude keeps the Sun
+inside it; each time the sampled incidence crosses ``θ_a`` (the crossing time interpolated
+linearly between the samples; :class:`AcceptanceWatch`) is an event, said in the run summary
+(:meth:`FlightOptics.notes`) and counted in the statistics.
 """
 
 from __future__ import annotations
@@ -46,6 +56,53 @@ if TYPE_CHECKING:
     from structure.mechanics.model import State
 
 
+def acceptance_half_angle(receiver_radius: float, focus_height: float) -> float:
+    """``θ_a = atan(r / f)`` [rad]: the largest Sun incidence at which a fixed shape's spot
+    centre, displaced by ``f tan θ``, stays on the receiver disc (module docstring)."""
+    return float(np.arctan2(receiver_radius, focus_height))
+
+
+class AcceptanceWatch:
+    """The crossings of the acceptance half-angle ``half_angle`` [rad] by the sampled Sun
+    incidence (module docstring): ``crossings`` holds (t [s], left) pairs, ``left`` true
+    for an exit; a run that starts outside counts an exit at its first sample."""
+
+    def __init__(self, half_angle: float) -> None:
+        self.half_angle = half_angle
+        self.crossings: list[tuple[float, bool]] = []
+        self._last: tuple[float, float] | None = None
+
+    def update(self, t: float, incidence: float) -> None:
+        """Take the incidence [rad] sampled at ``t`` (s); a crossing since the last sample
+        is placed by linear interpolation between the two."""
+        last, self._last = self._last, (t, incidence)
+        outside = incidence > self.half_angle
+        if last is None:
+            if outside:
+                self.crossings.append((t, True))
+            return
+        t0, a0 = last
+        if (a0 > self.half_angle) != outside:
+            self.crossings.append((t0 + (self.half_angle - a0) / (incidence - a0) * (t - t0), outside))
+
+    @property
+    def exits(self) -> int:
+        """How many times the Sun left the acceptance."""
+        return sum(left for _, left in self.crossings)
+
+    def notes(self) -> list[str]:
+        """One line per exit, with its return if there was one."""
+        lines, deg = [], np.degrees(self.half_angle)
+        for i, (t, left) in enumerate(self.crossings):
+            if left:
+                back = next((tb for tb, lb in self.crossings[i + 1:] if not lb), None)
+                until = f"returned at t = {back:.6g} s" if back is not None else "did not return"
+                lines.append(f"the Sun left the receiver's acceptance (incidence above {deg:.3g} deg "
+                             f"= atan(receiver_radius / f)) at t = {t:.6g} s and {until}; "
+                             f"focus_power falls off outside it")
+        return lines
+
+
 class FlightOptics:
     """The sunlight optics variables of a flying dish (module docstring).
 
@@ -67,6 +124,7 @@ class FlightOptics:
         self.receiver_radius = receiver_radius
         self.pressure = pressure
         self.specular = specular
+        self.acceptance = AcceptanceWatch(acceptance_half_angle(receiver_radius, focus_height))
 
     def solar_flux(self, distance: float) -> float:
         """S [W/m²] at ``distance`` (m) from the Sun (module docstring)."""
@@ -97,12 +155,18 @@ class FlightOptics:
                                  specular_reflectivity=self.specular,
                                  focus=dish_centre(centres) + self.focus_height * axis, axis=axis,
                                  receiver_radius=self.receiver_radius)
+        self.acceptance.update(t, optics.sun_incidence_angle)
         return {"sun_spot_rms": optics.sun_spot_rms, "sun_incidence_angle": optics.sun_incidence_angle,
                 "focus_power": optics.focus_power}
 
     def statistics(self) -> dict[str, Any]:
-        """No counts of its own."""
-        return {}
+        """The acceptance half-angle and how often the Sun left it."""
+        return {"sun_acceptance_half_angle_rad": self.acceptance.half_angle,
+                "sun_acceptance_exits": self.acceptance.exits}
+
+    def notes(self) -> list[str]:
+        """The acceptance exits (:meth:`AcceptanceWatch.notes`)."""
+        return self.acceptance.notes()
 
 
 def flight_optics(scene: Scene, structure: Structure) -> FlightOptics | None:

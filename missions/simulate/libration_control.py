@@ -238,6 +238,10 @@ class LibrationController:
         """``libration_control_cycles`` and the wall time (s) spent in :meth:`act`."""
         return {"libration_control_cycles": self.cycles, "libration_control_s": self.wall_s}
 
+    def notes(self) -> list[str]:
+        """No events of its own."""
+        return []
+
 
 def libration_controller(scene: Scene, structure: Structure) -> LibrationController | None:
     """The controller of ``[orbit.libration]`` flying ``structure``, or None without it (a

@@ -2,12 +2,14 @@
 
 :class:`PointingBus` is a :class:`missions.simulate.flight_control.FlightController` for
 ``[control.pointing]``: a rigid bus at the nodes ``bus_nodes`` carries reaction wheels
-whose torque turns the dish axis ``â`` (body frame) onto the Sun.
+whose torque turns the dish axis ``â`` (body frame) onto the target: the Sun, or the
+primary's sub-spacecraft surface point (``target``;
+:func:`structure.control.pointing.target_direction`).
 
 Law.  Every ``period`` τ_w, at ``t_n``: with the attitude ``Q`` and the body-axes rate
 ``ω`` of the :class:`missions.simulate.flight_control.FlightState`, the reference
-``Q_R = reference_attitude(â, ŝ, Q)`` (the smallest turn of the axis onto the Sun
-direction ŝ, :func:`structure.control.pointing.reference_attitude`), the error
+``Q_R = reference_attitude(â, d̂, Q)`` (the smallest turn of the axis onto the target
+direction d̂, :func:`structure.control.pointing.reference_attitude`), the error
 ``σ_BR = attitude_error(Q, Q_R)`` and the torque of the MRP feedback
 (:class:`structure.control.pointing.MrpFeedback`, Basilisk's ``mrpFeedback`` style)
 
@@ -28,7 +30,7 @@ nodes' mean and ``w = G⁻¹ τ``, ``G = Σ (|d_i|² 1 − d_i d_iᵀ)``: they s
 nodes not on one line).
 
 Variables at each output time: ``pointing_error`` [rad] (the angle between ``Q â`` and the
-Sun), ``wheel_torque`` (xyz) [N m] the commanded ``u`` (body frame) and ``wheel_momentum``
+target), ``wheel_torque`` (xyz) [N m] the commanded ``u`` (body frame) and ``wheel_momentum``
 (xyz) [N m s] ``h`` (orbit frame).
 """
 
@@ -41,7 +43,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from missions.simulate.flight_hook import inertia_about_origin
-from structure.control.pointing import attitude_error, design_gains, pointing_error, reference_attitude
+from structure.control.pointing import (
+    attitude_error,
+    design_gains,
+    pointing_error,
+    reference_attitude,
+    target_direction,
+)
 
 if TYPE_CHECKING:
     from missions.scenario.loading import Scene
@@ -64,6 +72,7 @@ class PointingBus:
         self.bus = np.array(pointing.bus_nodes, dtype=np.intp)
         axis = np.array(pointing.axis, dtype=float)
         self.axis = axis / np.linalg.norm(axis)
+        self.target = pointing.target
         self.period = pointing.period
         inertia = rigid_inertia(structure.lattice.frame.node_xyz, structure.model.nodal_masses(0.0))
         inf = float("inf")
@@ -101,13 +110,18 @@ class PointingBus:
         count = int(np.ceil(duration / self.period - 1e-9)) - 1
         return self.period * np.arange(1, max(count, 0) + 1, dtype=np.float64)
 
+    def direction(self, flight: FlightState) -> NDArray[np.float64] | None:
+        """The unit target direction (orbit frame) seen from the structure, None without one."""
+        return target_direction(self.target, flight.sun_position, flight.com_position)
+
     def act(self, t: float, state: State, flight: FlightState) -> None:
-        """The MRP feedback on the Sun direction; the torque held until the next cycle."""
+        """The MRP feedback on the target direction; the torque held until the next cycle."""
         start = _time.perf_counter()
         self.h0, self.t0 = self.momentum(t), t
-        if flight.sun_position is not None:
+        direction = self.direction(flight)
+        if direction is not None:
             Q = flight.attitude
-            reference = reference_attitude(self.axis, flight.sun_position, Q)
+            reference = reference_attitude(self.axis, direction, Q)
             self.command = self.law.torque(attitude_error(Q, reference), Q.T @ flight.angular_velocity,
                                            Q.T @ self.h0)
             self.torque = Q @ self.command
@@ -117,8 +131,9 @@ class PointingBus:
     def sample(self, t: float, state: State, flight: FlightState) -> dict[str, Any]:
         """``pointing_error``, ``wheel_torque`` and ``wheel_momentum`` (module docstring)."""
         out: dict[str, Any] = {"wheel_torque": self.command.copy(), "wheel_momentum": self.momentum(t)}
-        if flight.sun_position is not None:
-            out["pointing_error"] = pointing_error(flight.attitude, self.axis, flight.sun_position)
+        direction = self.direction(flight)
+        if direction is not None:
+            out["pointing_error"] = pointing_error(flight.attitude, self.axis, direction)
         return out
 
     def statistics(self) -> dict[str, Any]:
@@ -126,6 +141,10 @@ class PointingBus:
         return {"pointing_cycles": self.cycles_done, "pointing_act_s": self.act_s,
                 "pointing_gain_K_N_m": self.law.K,
                 "pointing_gain_P_N_m_s": float(np.max(np.linalg.eigvalsh(self.law.P)))}
+
+    def notes(self) -> list[str]:
+        """No events of its own."""
+        return []
 
 
 def pointing_bus(scene: Scene, structure: Structure) -> PointingBus | None:

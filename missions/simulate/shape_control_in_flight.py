@@ -98,7 +98,7 @@ class ShapeControlInFlight:
         start = _time.perf_counter()
         body = body_frame_state(state, self.p_body, self.masses(t), flight.attitude)
         law = self.law
-        u = law._act(t, body, law.errors(body.x))   # the law of ControlSimulation, same pieces
+        u = law.act(t, body, law.errors(body.x))   # the law of ControlSimulation, same pieces
         moved = np.zeros_like(self.action)
         moved[law.top], moved[law.below] = u, -u
         self.gas_moved += float(np.abs(u - self.action[law.top]).sum())
@@ -127,6 +127,10 @@ class ShapeControlInFlight:
         if "sensitivities" in law:
             out["control_sensitivities"] = law["sensitivities"]
         return out
+
+    def notes(self) -> list[str]:
+        """No events of its own."""
+        return []
 
 
 def shape_controller(scene: Scene, structure: Structure) -> ShapeControlInFlight | None:

@@ -41,6 +41,25 @@ from structure.mechanics.rotations import cross, exp_so3, matrix_to_quaternion, 
 
 FloatArray = NDArray[np.float64]
 
+#: What the dish axis can be pointed at (:func:`target_direction`): the Sun, or the
+#: sub-spacecraft point of the primary's surface (nadir).
+POINTING_TARGETS = ("sun", "primary")
+
+
+def target_direction(target: str, sun_position: ArrayLike | None, position: ArrayLike) -> FloatArray | None:
+    """Unit direction (3,) from the spacecraft to ``target`` (one of :data:`POINTING_TARGETS`).
+
+    ``sun_position`` [m] is the Sun relative to the spacecraft (None: no Sun, and the Sun
+    target gives None); ``position`` [m] the spacecraft relative to the primary's centre.  The
+    sub-spacecraft point of a spherical primary of radius ``R`` is ``p = R r̂``, so
+    ``(p − r)/|p − r| = −r̂`` for any ``R < |r|``: the direction of the primary's centre.
+    """
+    if target == "sun":
+        return None if sun_position is None else _unit(sun_position, "sun_position")
+    if target == "primary":
+        return -_unit(position, "position")
+    raise InvalidInput(f"pointing target must be one of {POINTING_TARGETS}, got {target!r}")
+
 
 def mrp_from_matrix(Q: ArrayLike) -> FloatArray:
     """MRP ``σ`` (..., 3) of the rotations ``Q`` (..., 3, 3), with ``|σ| ≤ 1``.

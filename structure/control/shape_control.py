@@ -270,22 +270,26 @@ def tilt_residual(normals: ArrayLike, ideal_normals: ArrayLike) -> FloatArray:
 
 
 def finite_difference_sensitivity(response: Callable[[FloatArray], ArrayLike], u: ArrayLike,
-                                  step: float) -> FloatArray:
-    """Forward-difference Jacobian (m, c) of ``response(u)`` (m,) at ``u`` (c,).
+                                  step: float, backward: ArrayLike | None = None) -> FloatArray:
+    """One-sided difference Jacobian (m, c) of ``response(u)`` (m,) at ``u`` (c,).
 
-    Column j is ``(response(u + h e_j) − response(u)) / h`` with ``h = step``;
-    the truncation error is ``h/2 · ∂²r/∂u_j²``.
+    Column j is ``(response(u + h_j e_j) − response(u)) / h_j`` with ``h_j = step``
+    (forward), or ``h_j = −step`` where ``backward[j]`` is true: the difference is then
+    taken away from a bound that a forward step would cross (a transfer at the gas of
+    the cell it drains); the truncation error is ``|h_j|/2 · ∂²r/∂u_j²`` either way.
     """
     u0 = np.asarray(u, dtype=float)
     h = float(step)
     if not h > 0.0:
         raise InvalidInput(f"finite-difference step must be > 0, got {step}")
+    steps = np.where(np.zeros(u0.size, dtype=bool) if backward is None
+                     else np.asarray(backward, dtype=bool), -h, h)
     r0 = np.asarray(response(u0), dtype=float)
     J = np.empty((r0.size, u0.size))
     for j in range(u0.size):
         du = np.zeros_like(u0)
-        du[j] = h
-        J[:, j] = (np.asarray(response(u0 + du), dtype=float) - r0) / h
+        du[j] = steps[j]
+        J[:, j] = (np.asarray(response(u0 + du), dtype=float) - r0) / steps[j]
     return J
 
 
