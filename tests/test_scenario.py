@@ -9,6 +9,7 @@ import pytest
 from scenes import APOPHIS_ORBIT, BASE
 
 from missions.scenario.errors import ScenarioError
+from missions.scenario.files import list_scenes
 from missions.scenario.format_reference import reference_markdown
 from missions.scenario.loading import load_scene
 from missions.scenario.overrides import parse_override
@@ -143,7 +144,7 @@ def test_wrong_choice_lists_the_choices(tmp_path):
 def test_missing_required_field_is_named(tmp_path):
     path = write(tmp_path, "m.toml", BASE.replace('density = "1390 kg/m3"\n', ""))
     assert error_of(path) == (f"{path}: structure.material.density: missing required field "
-                              "(expected density [kg/m3], > 0)")
+                              "(expected density [kg/m3], >= 0.1)")
 
 
 def test_wrong_dimension_names_the_field(tmp_path):
@@ -365,6 +366,18 @@ def test_resolved_text_round_trips_to_the_merged_dict(tmp_path):
     # the resolved text is itself a valid, equivalent scenario
     again = load_scene(write(tmp_path, "again.toml", scene.resolved_text))
     assert again.structure == scene.structure and again.schedule == scene.schedule
+
+
+@pytest.mark.parametrize("name", list_scenes())
+def test_show_text_of_every_built_in_scene_is_the_same_scenario(tmp_path, name):
+    # what `missions show NAME` prints (Scene.resolved_text, written by tomli_w) parses with
+    # tomllib to the merged file, and loads again to the same validated sections
+    scene = load_scene(name)
+    assert tomllib.loads(scene.resolved_text) == scene.raw
+    again = load_scene(write(tmp_path, f"{name}.toml", scene.resolved_text))
+    for section in ("meta", "structure", "schedule", "control", "analysis", "orbit", "effects",
+                    "solver", "output"):
+        assert getattr(again, section) == getattr(scene, section), section
 
 
 def test_toml_emitter_handles_awkward_values():

@@ -14,6 +14,19 @@ from collections.abc import Sequence
 FieldPath = tuple[str | int, ...]
 
 
+#: Whitespace a message may hold before it is joined into one line.
+_WHITESPACE = frozenset(" \t\n\r\x0b\x0c")
+
+
+def escape_controls(text: str) -> str:
+    """``text`` with every non-printable character but plain whitespace written as its
+    Python escape (``"\\x1b"``, ``"\\u2028"``), so that an ANSI sequence or a line
+    separator in a value cannot act on the terminal or split the message."""
+    if text.isprintable():
+        return text
+    return "".join(c if c.isprintable() or c in _WHITESPACE else repr(c)[1:-1] for c in text)
+
+
 def format_field(parts: Sequence[str | int]) -> str:
     """Format a field path: ``("schedule", 1, "amount")`` -> ``"schedule[1].amount"``."""
     text = ""
@@ -40,19 +53,20 @@ class ScenarioError(ValueError):
 
     Notes
     -----
-    ``str(error)`` is a single line: ``"{path}: {field}: {message}"``.
+    ``str(error)`` is a single line: ``"{path}: {field}: {message}"``, every control
+    character of the three written as its escape (:func:`escape_controls`).
     """
 
     def __init__(self, path: str | os.PathLike[str], field: str | Sequence[str | int],
                  message: object) -> None:
-        self.path = str(path)
+        self.path = escape_controls(str(path))
         if isinstance(field, str):
             self.parts: tuple[str | int, ...] = tuple(field.split(".")) if field else ()
-            self.field = field
+            self.field = escape_controls(field)
         else:
             self.parts = tuple(field)
-            self.field = format_field(self.parts)
-        self.message = " ".join(str(message).split())
+            self.field = escape_controls(format_field(self.parts))
+        self.message = " ".join(escape_controls(str(message)).split())
         super().__init__(str(self))
 
     def __str__(self) -> str:

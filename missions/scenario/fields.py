@@ -8,7 +8,8 @@ by a ``kind`` key; :class:`Quantity` reads a physical quantity with its unit
 choices and missing required fields are one-line
 :class:`~missions.scenario.errors.ScenarioError` s that name the file and the
 dotted field path.  The scenario's own tables are in
-:mod:`missions.scenario.tables`.
+:mod:`missions.scenario.tables`; the types of text (strings, scene names, times) are in
+:mod:`missions.scenario.text_fields`.
 """
 
 from __future__ import annotations
@@ -55,12 +56,14 @@ class Quantity(FieldType):
     """A physical quantity of ``kind`` (see :data:`missions.scenario.quantities.KINDS`), SI float.
 
     ``minimum``/``maximum`` bound the SI value; ``exclusive`` makes the minimum
-    strict (``positive`` quantities).
+    strict (``positive`` quantities); ``why`` is the reason for the bounds, given with a
+    refusal.
     """
 
     def __init__(self, kind: str, minimum: float | None = None, maximum: float | None = None,
-                 exclusive: bool = False) -> None:
+                 exclusive: bool = False, why: str = "") -> None:
         self.kind, self.minimum, self.maximum, self.exclusive = kind, minimum, maximum, exclusive
+        self.why = why
 
     def accepts(self, value: object) -> bool:
         return isinstance(value, (int, float, str)) and not isinstance(value, bool)
@@ -72,8 +75,10 @@ class Quantity(FieldType):
         if too_low or (self.maximum is not None and si > self.maximum):
             unit = si_unit_label(self.kind)
             shown = "" if isinstance(value, (int, float)) else f" = {si:g} {unit}"
+            why = f" ({self.why})" if self.why else ""
             raise ScenarioError(file, parts, f"expected {KINDS[self.kind][1]} {self._bounds()}"
-                                f"{'' if unit == '1' else ' ' + unit}; {found_text(value)}{shown}")
+                                f"{'' if unit == '1' else ' ' + unit}{why}; {found_text(value)}"
+                                f"{shown}")
         return si
 
     def _bounds(self) -> str:
@@ -129,50 +134,6 @@ class Boolean(FieldType):
 
     def describe(self) -> str:
         return "boolean"
-
-
-class Text(FieldType):
-    """A non-empty string."""
-
-    def accepts(self, value: object) -> bool:
-        return isinstance(value, str)
-
-    def convert(self, value: Any, file: str, parts: FieldPath) -> str:
-        if not isinstance(value, str) or not value.strip():
-            raise ScenarioError(file, parts, f"expected a non-empty string; {found_text(value)}")
-        return value
-
-    def describe(self) -> str:
-        return "string"
-
-
-class Timestamp(FieldType):
-    """An ISO 8601 UTC time (string or TOML datetime), returned as ``"YYYY-MM-DDTHH:MM:SSZ"``.
-
-    A time without an offset is taken as UTC; any other offset is an error.
-    """
-
-    def accepts(self, value: object) -> bool:
-        return isinstance(value, (str, datetime.datetime))
-
-    def convert(self, value: Any, file: str, parts: FieldPath) -> str:
-        expected = "expected an ISO 8601 UTC time such as '2026-01-01T00:00:00Z'"
-        if isinstance(value, datetime.datetime):
-            moment = value
-        elif isinstance(value, str):
-            try:
-                moment = datetime.datetime.fromisoformat(value.strip())
-            except ValueError:
-                raise ScenarioError(file, parts, f"{expected}; {found_text(value)}") from None
-        else:
-            raise ScenarioError(file, parts, f"{expected}; {found_text(value)}")
-        offset = moment.utcoffset()
-        if offset is not None and offset != datetime.timedelta(0):
-            raise ScenarioError(file, parts, f"{expected} (offset zero); {found_text(value)}")
-        return moment.replace(tzinfo=None).isoformat() + "Z"
-
-    def describe(self) -> str:
-        return "ISO 8601 UTC time"
 
 
 class Choice(FieldType):

@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from missions.scenario.errors import FieldPath, ScenarioError
-from missions.scenario.limits import MAX_FILE_BYTES, MAX_NESTING, check_nesting
+from missions.scenario.limits import MAX_EXTENDS_DEPTH, MAX_FILE_BYTES, MAX_NESTING, check_nesting
 
 BUILTIN_PACKAGE = "scenarios"
 #: The file (or ``--set`` override) each key of a merged scenario came from.
@@ -71,8 +71,9 @@ def _decode(raw: bytes, label: str) -> str:
                             f"UTF-8") from None
 
 
-def _read(path: Path, label: str) -> dict[str, Any]:
-    """The TOML content of scenario file ``path``, within :mod:`missions.scenario.limits`."""
+def _read(path: Path, label: str) -> tuple[dict[str, Any], int]:
+    """The TOML content of scenario file ``path`` and its size in bytes, within
+    :mod:`missions.scenario.limits`."""
     try:
         size = os.path.getsize(path)
         if size > MAX_FILE_BYTES:
@@ -93,7 +94,7 @@ def _read(path: Path, label: str) -> dict[str, Any]:
         raise ScenarioError(label, (), "the file is empty (no keys, only blanks or comments); "
                             "a scene needs at least [scene] duration and [structure], or extends")
     check_nesting(data, label)
-    return data
+    return data, size
 
 
 def mark_provenance(provenance: Provenance, prefix: FieldPath, value: object, label: str) -> None:
@@ -119,30 +120,46 @@ def _merge(base: dict[str, Any], top: dict[str, Any], provenance: Provenance, la
             mark_provenance(provenance, path, value, label)
 
 
-def load_chain(path: Path, label: str, chain: tuple[Path, ...]
-               ) -> tuple[dict[str, Any], Provenance, list[str]]:
-    """Merged content of ``path`` and its ``extends`` ancestors (``chain``: the files that
-    extend it, to refuse a cycle), with provenance and the files merged, farthest first."""
-    resolved = path.resolve()
-    if resolved in chain:
-        cycle = " -> ".join(str(p) for p in (*chain, resolved))
-        raise ScenarioError(label, ("extends",), f"extends forms a cycle: {cycle}")
-    data = _read(path, label)
-    parent_name = data.pop("extends", None)
-    provenance: Provenance = {}
-    merged: dict[str, Any] = {}
-    sources: list[str] = []
-    if parent_name is not None:
+def load_chain(path: Path, label: str) -> tuple[dict[str, Any], Provenance, list[str]]:
+    """Merged content of ``path`` and its ``extends`` ancestors, with provenance and the files
+    merged, farthest first.  A cycle, a chain of more than :data:`MAX_EXTENDS_DEPTH` parents
+    or more than :data:`MAX_FILE_BYTES` in all the files of the chain is refused."""
+    files: list[tuple[str, dict[str, Any]]] = []
+    seen: list[Path] = []
+    total = 0
+    while True:
+        resolved = path.resolve()
+        if resolved in seen:
+            cycle = " -> ".join(str(p) for p in (*seen, resolved))
+            raise ScenarioError(files[-1][0], ("extends",), f"extends forms a cycle: {cycle}")
+        if len(seen) > MAX_EXTENDS_DEPTH:
+            raise ScenarioError(files[-1][0], ("extends",), f"a chain of more than "
+                                f"{MAX_EXTENDS_DEPTH} extends (from {files[0][0]}); a scene "
+                                f"needs a few")
+        seen.append(resolved)
+        data, size = _read(path, label)
+        total += size
+        if total > MAX_FILE_BYTES:
+            raise ScenarioError(label, (), f"the files of the extends chain from {files[0][0]} "
+                                f"hold {total:,} bytes; a scenario and its ancestors are at "
+                                f"most {MAX_FILE_BYTES:,} bytes in all (copied into every "
+                                f"dataset)")
+        parent_name = data.pop("extends", None)
+        files.append((label, data))
+        if parent_name is None:
+            break
         if not isinstance(parent_name, str) or not parent_name.strip():
             raise ScenarioError(label, ("extends",), "expected a built-in scene name or a path "
                                 f"relative to this file; found {parent_name!r}")
         try:
-            parent_path, parent_label = locate(parent_name, path.parent)
+            path, label = locate(parent_name, path.parent)
         except ScenarioError as error:
             raise ScenarioError(label, ("extends",), error.message) from None
-        merged, provenance, sources = load_chain(parent_path, parent_label, (*chain, resolved))
-    _merge(merged, data, provenance, label)
-    return merged, provenance, [*sources, label]
+    provenance: Provenance = {}
+    merged: dict[str, Any] = {}
+    for label, data in reversed(files):
+        _merge(merged, data, provenance, label)
+    return merged, provenance, [label for label, _ in reversed(files)]
 
 
 def relocate(error: ScenarioError, provenance: Provenance, default: str) -> ScenarioError:
@@ -152,3 +169,20 @@ def relocate(error: ScenarioError, provenance: Provenance, default: str) -> Scen
         if source is not None:
             return error.relocated(source)
     return error.relocated(default)
+
+
+def confined_output_path(text: str, source: str, scenario: Path) -> str:
+    """``[output] path`` = ``text`` resolved against the folder of the file that wrote it
+    (``source``; for a ``--set`` override, the folder of ``scenario``), and refused unless
+    it names a file inside that folder: a scenario from elsewhere cannot steer the dataset
+    over a file outside its own folder (no absolute path outside, no ``..`` escaping it,
+    no symbolic link leading out)."""
+    folder = (scenario if source.startswith("--set") else Path(source)).parent
+    target = folder / text
+    inside = folder.resolve()
+    resolved = target.resolve()
+    if text.endswith(("/", "\\")) or resolved == inside or not resolved.is_relative_to(inside):
+        raise ScenarioError(source, ("output", "path"), f"expected a file name inside the "
+                            f"scenario's folder {str(inside)!r} (a relative path without '..' "
+                            f"leaving it; -o chooses any other place); found {text!r}")
+    return str(target)

@@ -14,6 +14,9 @@ work is spent on it.
   ``BYTES_PER_DOF × DOF`` exceeds the memory available on this machine.
 * :data:`MAX_FIXED_STEPS`, :data:`STEP_RESOLUTION` — a step that cannot finish
   the scene (``step = 1e-30 s``) is refused by ``check``.
+* :data:`MAX_SAMPLES` — the dataset samples a run records (``output_interval = 1e-12 s``).
+* :data:`MIN_DENSITY`, :data:`MIN_YOUNGS_MODULUS`, :data:`MAX_WALL_RATIO` — the physical
+  range of the wall material and of the thin-shell cell law, each with its reason.
 """
 
 from __future__ import annotations
@@ -25,6 +28,9 @@ from missions.scenario.errors import FieldPath, ScenarioError
 
 #: Largest scenario file read, bytes.
 MAX_FILE_BYTES = 1_000_000
+#: Most ``extends`` parents above a scenario: a chain is a few files (a scene, the scene it
+#: varies, a shared base); each is read and merged, and a longer one is a generated loop.
+MAX_EXTENDS_DEPTH = 32
 #: Deepest nesting of tables and arrays in a scenario (or a ``--set`` value).
 MAX_NESTING = 16
 #: Estimated peak memory of a run per degree of freedom, bytes.  Measured (peak RSS
@@ -36,6 +42,19 @@ BYTES_PER_DOF = 50_000
 #: Most fixed steps a run may take: at >= 1 ms of wall time per step on the smallest
 #: lattice, 1e8 steps are more than a day of computing.
 MAX_FIXED_STEPS = 1e8
+#: Most dataset samples a run may record (``duration / interval + 1``): the recorder holds
+#: them in memory until the write; 1e6 samples of the smallest lattice (8 nodes, positions
+#: and velocities in float64) are already 0.4 GB with the per-sample diagnostics.
+MAX_SAMPLES = 1e6
+#: Lightest wall material, kg/m3: the lightest solid made, aerographene, is 0.16 kg/m3;
+#: a wall lighter than that is a unit mistake, and its nanosecond structural periods
+#: (axial wave speed sqrt(E/rho) over a centimetre edge) would take the run for ever.
+MIN_DENSITY = (0.1, "the lightest solid made, aerographene, is 0.16 kg/m3")
+#: Softest wall material, Pa: silicone rubber is ~1 MPa, the softest gels ~10-100 Pa.
+MIN_YOUNGS_MODULUS = (1.0, "softer than the softest gels (~10-100 Pa); silicone rubber is ~1 MPa")
+#: Thickest wall relative to the reference radius, t_ref / r_ref: the cell law (thesis
+#: Eq. 3-26, 3-27) is the thin shell's, valid for r/t >= 10.
+MAX_WALL_RATIO = 0.1
 #: Smallest step as a fraction of the duration: below 4 ulp of the end time,
 #: ``t + step == t`` in float64 and the run never ends.
 STEP_RESOLUTION = 4 * 2.220446049250313e-16

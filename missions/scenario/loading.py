@@ -22,15 +22,15 @@ from __future__ import annotations
 
 import os
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 from missions import __version__
 from missions.output.variables import VARIABLES
-from missions.scenario import relations, tables
-from missions.scenario.errors import ScenarioError
-from missions.scenario.files import load_chain, locate, relocate
+from missions.scenario import relations, run_bounds, tables
+from missions.scenario.errors import ScenarioError, escape_controls
+from missions.scenario.files import confined_output_path, load_chain, locate, relocate
 from missions.scenario.overrides import apply_override
 from missions.scenario.schedule import derive_schedule
 from missions.scenario.sections import (
@@ -46,12 +46,14 @@ from missions.scenario.sections import (
     StructureSection,
     build,
 )
+from missions.scenario.text_fields import is_naive_time
 from missions.scenario.toml_writer import dumps_toml
 
 
 def validated_sections(data: dict[str, Any], file: str) -> dict[str, Any]:
-    """The frozen SI sections of a merged scenario ``data`` (fields, then their relations),
-    by section name (``"scene"``, ``"structure"``, ...)."""
+    """The frozen SI sections of a merged scenario ``data`` (fields, then their relations,
+    then what the run would meet: :mod:`missions.scenario.run_bounds`), by section name
+    (``"scene"``, ``"structure"``, ...), and ``"warnings"``: a tuple of one-line warnings."""
     sections = tables.validate(data, file)
     given = sections["scene"]
     meta = build(SceneSection, {**given, "title": given["name"] if given["title"] is None
@@ -76,6 +78,18 @@ def validated_sections(data: dict[str, Any], file: str) -> dict[str, Any]:
     relations.check_start(structure, derived["orbit"], effects, meta, file)
     relations.check_flight_control(derived["control"], derived["orbit"], derived["analysis"], structure,
                                    meta, file)
+    run_bounds.check_time_span(meta, file)
+    run_bounds.check_samples(meta, derived["output"], sections["output"]["interval"] is not None,
+                             file)
+    run_bounds.check_fixed_steps(derived["solver"], derived["orbit"], meta.duration, file)
+    warnings = run_bounds.check_rupture(structure, derived["schedule"], meta.duration, file)
+    if is_naive_time(data.get("scene", {}).get("epoch")):
+        warnings.insert(0, f"scene.epoch = {data['scene']['epoch']!s} has no time zone: taken "
+                        "as UTC (write it with Z, e.g. 2026-01-01T00:00:00Z)")
+    if effects.shadow != "none" and effects.srp is None and control is None:
+        warnings.append(f"effects.shadow = {effects.shadow!r} without srp changes nothing: a "
+                        "shadow acts on solar radiation pressure (and the sunlight of [control])")
+    derived["warnings"] = tuple(escape_controls(w) for w in warnings)
     return derived
 
 
@@ -102,6 +116,10 @@ class Scene:
         (their fields: docs/scenario_format.md). ``material`` is ``structure.material``;
         ``control``, ``analysis`` and ``orbit`` are ``None`` when the file has no such
         section; ``schedule`` is a tuple of entries, one dataclass per ``kind``.
+    warnings : tuple of str
+        One-line warnings of what was accepted but may not be what was meant (an epoch
+        without a time zone taken as UTC, a shadow without SRP, a rupture the run records
+        with ``stop_on_rupture = false``); the command line prints them, datasets record them.
     """
 
     name: str
@@ -119,6 +137,7 @@ class Scene:
     effects: EffectsSection
     solver: SolverSection
     output: OutputSection
+    warnings: tuple[str, ...] = ()
 
     @property
     def duration(self) -> float:
@@ -172,7 +191,7 @@ def load_scene(name_or_path: str | os.PathLike[str], overrides: Iterable[str] = 
     """
     reference = str(name_or_path)
     path, label = locate(reference, None)
-    merged, provenance, sources = load_chain(path, label, ())
+    merged, provenance, sources = load_chain(path, label)
     overrides = tuple(overrides)
     for text in overrides:
         apply_override(merged, provenance, text)
@@ -188,6 +207,10 @@ def load_scene(name_or_path: str | os.PathLike[str], overrides: Iterable[str] = 
         sections = validated_sections(merged, label)
     except ScenarioError as error:
         raise relocate(error, provenance, label) from None
+    output = sections["output"]
+    if output.path is not None:
+        source = provenance.get(("output", "path"), label)
+        sections["output"] = replace(output, path=confined_output_path(output.path, source, path))
     chain = " <- ".join(sources)
     meta, structure = sections["scene"], sections["structure"]
     comment = (f"scene {meta.name!r}, resolved by cellular-inflatables "
@@ -200,4 +223,5 @@ def load_scene(name_or_path: str | os.PathLike[str], overrides: Iterable[str] = 
         raw=merged, resolved_text=dumps_toml(merged, comment),
         meta=meta, structure=structure, material=structure.material, schedule=sections["schedule"],
         control=sections["control"], analysis=sections["analysis"], orbit=sections["orbit"],
-        effects=sections["effects"], solver=sections["solver"], output=sections["output"])
+        effects=sections["effects"], solver=sections["solver"], output=sections["output"],
+        warnings=sections["warnings"])

@@ -22,7 +22,7 @@ import numpy as np
 
 from missions.scenario.errors import ScenarioError
 from missions.scenario.fields import Table
-from missions.scenario.limits import MAX_FIXED_STEPS, STEP_RESOLUTION, check_lattice
+from missions.scenario.limits import MAX_FIXED_STEPS, MAX_WALL_RATIO, STEP_RESOLUTION, check_lattice
 from missions.scenario.sections import (
     ControlSection,
     DragTable,
@@ -76,6 +76,16 @@ def derive_structure(structure: Validated, file: str) -> StructureSection:
         out["reference_radius"] = out["cell_radius"]
     if out["beam_area"] is None:
         out["beam_area"] = math.pi / 2 * out["reference_radius"] * out["wall_thickness"]
+    ratio = out["wall_thickness"] / out["reference_radius"]
+    if ratio > MAX_WALL_RATIO:
+        raise ScenarioError(file, ("structure", "wall_thickness"), f"expected a thin wall, "
+                            f"t_ref <= {MAX_WALL_RATIO:g} r_ref (the cell law is the thin "
+                            f"shell's, docs/modelling.md); found {out['wall_thickness']:g} m on "
+                            f"a reference radius of {out['reference_radius']:g} m (ratio {ratio:.3g})")
+    if out["cell_radius"] > out["rupture_radius"]:
+        raise ScenarioError(file, ("structure", "cell_radius"), f"expected cell_radius <= "
+                            f"rupture_radius = {out['rupture_radius']:g} m (the inflated cell "
+                            f"would rupture); found {out['cell_radius']:g} m")
     volume = 4 / 3 * math.pi * out["cell_radius"] ** 3
     out["inflated_gas_mass"] = float(gas_mass_for_volume(out["pressure"], volume,
                                                          out["gas_constant"], out["temperature"]))
@@ -208,7 +218,7 @@ def check_start(structure: StructureSection, orbit: OrbitSection | None, effects
     """Refuse an ``[orbit]`` scene that cannot start: its lattice (centred on the COM,
     :func:`lattice_extent`) reaching below the primary's surface, or a Sun from DE421
     (``sun = "ephemeris"`` on the Earth, used by SRP and shadows) outside the span of
-    the shipped kernel between the epoch and the end.  The sections are the derived
+    the shipped kernel between the epoch and the end (for SRP or a shadow).  The sections are the derived
     ones; what the run itself would raise later is raised here, naming the field."""
     if orbit is None:
         return
@@ -230,7 +240,8 @@ def check_start(structure: StructureSection, orbit: OrbitSection | None, effects
                             f"{name} (radius {radius:.6g} m): {where} {depth:.3g}"
                             f" m below it (COM at {com:.6g} m from its centre, lattice nodes "
                             f"up to {extent:.3g} m from the COM)")
-    if effects.srp is not None and orbit.sun == "ephemeris" and primary == "earth":
+    uses_sun = effects.srp is not None or effects.shadow != "none"
+    if uses_sun and orbit.sun == "ephemeris" and primary == "earth":
         from orbit.sun import SunEphemeris
 
         try:

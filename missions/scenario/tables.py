@@ -33,15 +33,15 @@ from missions.scenario.fields import (
     ListOf,
     Quantity,
     Table,
-    Text,
-    Timestamp,
     Variants,
     Vector,
     found_text,
 )
 from missions.scenario.libration_table import LIBRATION
+from missions.scenario.limits import MIN_DENSITY, MIN_YOUNGS_MODULUS
 from missions.scenario.quantities import parse_quantity
 from missions.scenario.selections import CELLS, KIND_CELLS
+from missions.scenario.text_fields import SceneName, Text, Timestamp
 from orbit.bodies import BODY_NAMES
 from orbit.propagator import DEFAULT_INTEGRATOR as ORBIT_INTEGRATOR
 from orbit.propagator import DEFAULT_STEP_PERIOD_FRACTION
@@ -78,13 +78,15 @@ DRAG_MODELS = Choice.declared_in("orbit.atmosphere", "MSIS_VERSIONS", prefix="ms
 #: import the run layer; a missing ``solver.coupling_scheme`` is its DEFAULT_COUPLING_SCHEME).
 COUPLING_SCHEMES = Choice.declared_in("missions.simulate.com_schemes", "COUPLING_SCHEMES")
 MATERIAL = Table("structure.material", {
-    "youngs_modulus": Field(Quantity("pressure", 0, exclusive=True), REQUIRED,
+    "youngs_modulus": Field(Quantity("pressure", MIN_YOUNGS_MODULUS[0], why=MIN_YOUNGS_MODULUS[1]),
+                            REQUIRED,
                             "Young's modulus of the wall material"),
     "shear_modulus": Field(Quantity("pressure", 0, exclusive=True), None,
                            "shear modulus; give it or poisson_ratio, not both"),
     "poisson_ratio": Field(Quantity("dimensionless", -1, 0.5, exclusive=True), None,
                            "Poisson's ratio; G = E / (2 (1 + nu))"),
-    "density": Field(Quantity("density", 0, exclusive=True), REQUIRED, "wall material density"),
+    "density": Field(Quantity("density", MIN_DENSITY[0], why=MIN_DENSITY[1]), REQUIRED,
+                     "wall material density"),
     "thermal_expansion": Field(Quantity("thermal_expansion"), 0,
                                "coefficient of thermal expansion C_TE"),
 })
@@ -234,9 +236,9 @@ SCHEDULE_ENTRY = Variants("schedule entry", {
 }, doc="one gas, actuation, impact or thermal event")
 
 SCENE = Table("scene", {
-    "name": Field(Text(), None, "scene name; default the file name without .toml"),
+    "name": Field(SceneName(), None, "scene name; default the file name without .toml"),
     "title": Field(Text(), None, "one-line title; default the name"),
-    "summary": Field(Text(), None, "a paragraph for the dataset's summary attribute"),
+    "summary": Field(Text(multiline=True), None, "a paragraph for the dataset's summary attribute"),
     "epoch": Field(Timestamp(), "2026-01-01T00:00:00Z", "time zero of the scene (UTC)"),
     "duration": Field(Quantity("time", 0, exclusive=True), REQUIRED, "simulated time span"),
     "output_interval": Field(Quantity("time", 0, exclusive=True), None,
