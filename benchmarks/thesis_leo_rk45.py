@@ -2,7 +2,9 @@
 for y and z) as an artefact of the integration, not physics.
 
 The 50-cell beam is modelled as 51 point masses on a line (0.24 m apart, 0.151 kg in
-all) joined by axial springs (k = 45 N/m, missions.studies.thesis_beam.SPRING_STIFFNESS),
+all) joined by axial springs (k = 45 N/m, missions.studies.thesis_beam.SPRING_STIFFNESS: the
+lattice's own axial stiffness per station gap, 4 E A/L0 with the inflated cells' modulus of Eq.
+3-36; docs/thesis.md, figure Q-axial),
 each mass under point gravity, integrated in *absolute* inertial coordinates
 (positions ~6.8e6 m) with scipy's RK45 at MATLAB ode45's defaults (rtol 1e-3,
 atol 1e-6), as the thesis did (missions.studies.thesis_beam, also a rung of

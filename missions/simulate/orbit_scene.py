@@ -141,6 +141,26 @@ def sun_model(scene: Scene) -> SunEphemeris | KeplerSun | FixedSun:
     return FixedSun(sun.direction, sun.distance)
 
 
+#: The two-body Sun's error seen from Apophis on 2029-04-13T00:00Z, the epoch of the built-in
+#: Apophis scenes: against an N-body integration of the same JPL#218 elements (REBOUND IAS15
+#: with the Sun, planets and Moon of DE421; docs/thesis.md, figures Q-sun-*, regenerated
+#: there), which also checks these words.
+KEPLER_SUN_ERROR = ("the planets' perturbations are left out: on 2029-04-13T00:00Z (the built-in "
+                    "Apophis scenes' epoch) it puts the Sun 1.0068 au away against 1.0057 au from an "
+                    "N-body integration of the same elements, +0.11 % in distance, -0.23 % in SRP, "
+                    "1.6 mrad in direction (docs/thesis.md)")
+
+
+def sun_description(sun: SunEphemeris | KeplerSun | FixedSun) -> str:
+    """What the Sun of a run is, for its dataset's solver settings (``sun``): the ephemeris,
+    or the two-body orbit with its error (:data:`KEPLER_SUN_ERROR`), or the fixed table."""
+    if isinstance(sun, KeplerSun):
+        return f"two-body Kepler orbit of {sun.name} from its shipped elements; {KEPLER_SUN_ERROR}"
+    if isinstance(sun, SunEphemeris):
+        return "JPL DE421 through skyfield"
+    return "fixed: the scene's [orbit.sun] direction and distance"
+
+
 def atmosphere_model(scene: Scene) -> ExponentialAtmosphere | MsisAtmosphere:
     """The density model of ``[effects.drag]`` (imported only for scenes with drag)."""
     drag = scene.effects.drag

@@ -43,9 +43,11 @@ from missions.simulate.build import build_structure
 Array = NDArray[np.float64]
 
 #: Axial spring stiffness per station gap (N/m) of the reduced beam: the value of
-#: benchmarks/thesis_leo_rk45.py.  It is far softer than the lattice's axial stiffness
-#: (4 EA/L0 ≈ 1.5e5 N/m on leo_beam_x), which RK45's stability limit, h ∝ √(m/k),
-#: would make ~60× more expensive to integrate.
+#: benchmarks/thesis_leo_rk45.py.  It is the lattice's own axial stiffness per station gap,
+#: 4 E A/L0 = 45.2 N/m on leo_beam_x with the inflated cell's effective modulus
+#: E = V_s/(V + V_s) E_mat (thesis Eq. 3-36; docs/thesis.md, figure Q-axial): the rung's error
+#: measures the integration, not a different structure.  (With the film's own E_mat = 4 GPa,
+#: which the lattice does not use, 4 E A/L0 would be 1.5e5 N/m, figure Q-axial-film.)
 SPRING_STIFFNESS = 45.0
 #: MATLAB ode45's default tolerances, the thesis's solver settings.
 THESIS_RTOL, THESIS_ATOL = 1e-3, 1e-6
