@@ -103,11 +103,7 @@ def page(rows: Sequence[str], quoted: Sequence[str]) -> str:
     verdicts = [re.split(r"(?<!\\) \| ", row)[8] for row in rows]
     tally = ", ".join(f"{verdicts.count(v)} {v}" for v in ("reproduced", "differs-explained",
                                                           "not modelled"))
-    return f"""---
-orphan: true
----
-
-# The thesis, result by result
+    return f"""# The thesis, result by result
 
 Every numbered result of chapters 3 and 4 of the thesis (T. Sinn, *Smart Deployable Space
 Structures*, PhD thesis, University of Strathclyde, 2016: each figure, table, equation and
