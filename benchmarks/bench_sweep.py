@@ -17,6 +17,7 @@ import os
 import resource
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))   # the checkout, not installed
@@ -24,7 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))   # the checkout, n
 from missions.sweep import PlannedRun, executor, parse_random, plan, run_sweep
 
 
-def timed(runs: list[PlannedRun], workers: int) -> tuple[float, float, float]:
+def timed(runs: Sequence[PlannedRun], workers: int) -> tuple[float, float, float]:
     """(wall s, CPU s of the workers, 1-min load average before) of the sweep."""
     load = os.getloadavg()[0]
     cpu = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -45,7 +46,7 @@ def main() -> None:
     parser.add_argument("--repeats", type=int, default=2)
     args = parser.parse_args()
     runs = plan("leo_beam_x", [], [f'scene.duration="{args.duration}"'], samples=16, seed=1,
-                randoms=[parse_random("attitude_error=1 deg")])
+                randoms=[parse_random("attitude_error=1 deg")]).runs
     rows = []
     for _ in range(args.repeats):
         serial, parallel = timed(runs, 1), timed(runs, args.workers)

@@ -95,5 +95,6 @@ def test_readme_report_export_and_sweep_commands_run_as_written(tmp_path):
     assert html.count("<img") >= 5 and "http" not in html.split("<body>")[1]
     assert (tmp_path / "beam_x_vtk" / "faces.pvd").is_file()
     with xr.open_dataset(tmp_path / "beam_sweep" / "sweep.nc") as ds:
-        assert ds.sizes["run"] == 4 and list(ds.complete.values) == [1, 1, 1, 1]
+        assert (ds.sizes["solver_tolerance"], ds.sizes["sample"]) == (2, 2)   # the sweep's grid
+        assert ds.complete.values.tolist() == [[1, 1], [1, 1]]
         assert len(set(ds.seed.values)) == 2

@@ -1,6 +1,7 @@
 """``missions sweep`` on an executor: a failed run is recorded and the sweep goes on,
-the runs are combined along ``run``, a Dask LocalCluster gives the same results as
-the local process pool, and random fields are reproducible from their seeds."""
+the runs are combined into a grid with one dimension per swept field, a Dask
+LocalCluster gives the same results as the local process pool, and random fields
+are reproducible from their seeds."""
 
 import csv
 import subprocess
@@ -14,21 +15,24 @@ from scenes import silicone_scene
 import missions
 from missions.sweep import parse_random, plan, random_overrides
 
-#: 2 x 2 x 1 silicone cells (15 cm inflated radius) inflated in 1 s to ``amount`` times
-#: their inflated gas mass; a cell ruptures at 25 cm.
-RUPTURING = silicone_scene(
-    "burst", "1.5 s", (2, 2, 1), output_interval="0.25 s",
-    structure='rupture_radius = "25 cm"\nstop_on_rupture = true',
-    rest='[[schedule]]\nkind = "inflate"\nduration = "1 s"\namount = 1.0\n')
+#: 2 x 2 x 1 silicone cells (15 cm inflated radius) inflated in 1 s to their inflated gas
+#: mass. Swept over ``solver.newton_max_iter = 30|1`` with a 10 ms smallest step: the
+#: default 30 iterations converge, one iteration cannot (the first step fails at the
+#: 10 ms floor), so the second run ends early with a partial dataset.
+INFLATE = '[[schedule]]\nkind = "inflate"\nduration = "1 s"\namount = 1.0\n'
+INFLATING = silicone_scene("burst", "1.5 s", (2, 2, 1), output_interval="0.25 s",
+                           rest=INFLATE + '\n[solver]\nmin_step = "0.01 s"\n')
+#: The same scene with the solver's defaults, for the random fields.
+DEFAULTS = silicone_scene("burst", "1.5 s", (2, 2, 1), output_interval="0.25 s", rest=INFLATE)
 
 
 def sweep(tmp_path, *extra):
     tmp_path.mkdir(parents=True, exist_ok=True)
     path = tmp_path / "burst.toml"
-    path.write_text(RUPTURING)
+    path.write_text(INFLATING)
     out = tmp_path / "out"
     done = subprocess.run([sys.executable, "-m", "missions.cli", "sweep", str(path),
-                           "--over", "schedule.0.amount=1.0|6.0", "-o", str(out), "--quiet",
+                           "--over", "solver.newton_max_iter=30|1", "-o", str(out), "--quiet",
                            *extra], capture_output=True, text=True, timeout=600)
     return done, out
 
@@ -39,20 +43,23 @@ def test_a_failed_run_is_recorded_and_the_sweep_goes_on(tmp_path):
     assert "1 of 2 runs failed" in done.stdout
     with open(out / "sweep.csv") as handle:
         rows = list(csv.DictReader(handle))
-    assert [r["schedule.0.amount"] for r in rows] == ["1.0", "6.0"]
+    assert [r["solver.newton_max_iter"] for r in rows] == ["30", "1"]
+    assert [r["run_file"] for r in rows] == ["run-0000.nc", "run-0001.nc"]
     assert rows[0]["complete"] == "True" and rows[1]["complete"] == "False"
-    assert "cell rupture" in rows[1]["reason"]
+    assert "Newton did not converge" in rows[1]["reason"]
     ds = missions.open_run(out / "sweep.nc")
-    assert ds.sizes["run"] == 2 and list(ds.complete.values) == [1, 0]
-    assert list(ds["schedule.0.amount"].values) == ["1.0", "6.0"]
+    # an Integer field of the schema: numbers of unit 1, the dotted name in attrs
+    assert ds.sizes["solver_newton_max_iter"] == 2 and list(ds.complete.values) == [1, 0]
+    assert list(ds.solver_newton_max_iter.values) == [30, 1]
+    assert ds.solver_newton_max_iter.attrs["units"] == "1"
+    assert ds.solver_newton_max_iter.attrs["field"] == "solver.newton_max_iter"
     radius = ds.cell_radius.max("cell")
     # the complete run ends inflated at its 15 cm radius (the scene's cell_radius)
-    assert float(radius.sel(run=0).isel(time=-1)) == pytest.approx(0.15, rel=0.02)
-    # r grows as m^(1/3): 25 cm is reached at (25/15)^3 / 6 = 0.77 of the 1 s ramp, so the
-    # failed run has samples up to 0.75 s and NaN after (outer join in time)
-    failed = radius.sel(run=1)
-    last = float(failed.elapsed_time[failed.notnull()][-1])
-    assert last == pytest.approx(0.75, abs=0.01) and bool(failed.isnull()[-1])
+    assert float(radius.sel(solver_newton_max_iter=30).isel(time=-1)) == pytest.approx(0.15, rel=0.02)
+    # the failed run holds its t = 0 sample and is NaN after it (outer join in time)
+    failed = radius.sel(solver_newton_max_iter=1)
+    assert float(failed.elapsed_time[failed.notnull()][-1]) == 0.0
+    assert int(failed.isnull().sum()) == radius.sizes["time"] - 1
 
 
 def test_dask_local_cluster_gives_the_process_pool_results(tmp_path):
@@ -68,13 +75,13 @@ def test_dask_local_cluster_gives_the_process_pool_results(tmp_path):
 
 def test_random_fields_are_drawn_from_recorded_seeds(tmp_path):
     path = tmp_path / "burst.toml"
-    path.write_text(RUPTURING)
+    path.write_text(DEFAULTS)
     randoms = [parse_random("broken_cells=1")]
-    runs = plan(path, [], samples=3, seed=7, randoms=randoms)
-    assert len({r["seed"] for r in runs}) == 3
+    runs = plan(path, [], samples=3, seed=7, randoms=randoms).runs
+    assert len({r.seed for r in runs}) == 3
     scene = missions.load_scene(path)
     for run in runs:      # the same seed draws the same broken cell
-        assert run["values"] == random_overrides(scene, randoms, run["seed"])
+        assert run.values == random_overrides(scene, randoms, run.seed)
     out = tmp_path / "mc"
     done = subprocess.run([sys.executable, "-m", "missions.cli", "sweep", str(path), "--samples",
                            "3", "--seed", "7", "--random", "broken_cells=1", "--set",
@@ -82,10 +89,12 @@ def test_random_fields_are_drawn_from_recorded_seeds(tmp_path):
                           capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     ds = xr.open_dataset(out / "sweep.nc")
-    assert list(ds.seed.values) == [r["seed"] for r in runs]
+    assert ds.sizes["sample"] == 3 and list(ds.seed.values) == [r.seed for r in runs]
+    assert int(ds.attrs["sweep_seed"]) == 7
     for k, run in enumerate(runs):
-        broken = int(run["values"]["structure.kinds"].split("[")[2].split("]")[0])
-        one = xr.open_dataset(next(out.glob(f"burst__{k:03d}__*.nc")))
+        broken = int(run.values["structure.kinds"].split("[")[2].split("]")[0])
+        assert list(ds.broken_cells.sel(sample=k).values) == [broken]
+        one = xr.open_dataset(out / f"run-{k:04d}.nc")
         assert list(one.cell_kind.values).count("broken") == 1
         assert one.cell_kind.values[broken] == "broken"
 
@@ -97,7 +106,7 @@ def test_attitude_error_and_srp_spread_give_valid_scenes():
     loaded = missions.load_scene("apophis_flyby", [f"{k}={v}" for k, v in draws.items()])
     assert np.linalg.norm(loaded.orbit.attitude_offset) < np.radians(2.0) * 6
     assert loaded.effects.srp.pressure != scene.effects.srp.pressure
-    with pytest.raises(Exception, match="attitude_error needs an \\[orbit\\] scene"):
+    with pytest.raises(Exception, match="attitude_error: needs a scene with \\[orbit\\]"):
         random_overrides(missions.load_scene("single_cell"), [parse_random("attitude_error=1 deg")], 1)
 
 
@@ -110,9 +119,10 @@ def test_each_runs_warnings_are_kept_along_run(tmp_path):
     from missions.sweep import combine, run_one
 
     path = radial_fall(tmp_path, "60 s")
-    runs = plan(path, ['scene.duration="30 s"|"60 s"'])
-    results = [run_one(str(path), run["overrides"]) for run in runs]
-    combined = combine(runs, results)
+    sweep = plan(path, ['scene.duration="30 s"|"60 s"'])
+    results = [run_one(str(path), run.overrides) for run in sweep.runs]
+    combined = combine(sweep, results)
+    assert list(combined.scene_duration.values) == [30.0, 60.0]
     texts = [str(w) for w in combined.warnings.values]
     assert "4 sample(s), the first at t = 0 s" in texts[0]       # 0, 10, 20, 30 s
     assert "7 sample(s), the first at t = 0 s" in texts[1]
