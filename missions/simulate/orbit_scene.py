@@ -143,7 +143,7 @@ def sun_model(scene: Scene) -> SunEphemeris | KeplerSun | FixedSun:
 
 #: The two-body Sun's error seen from Apophis on 2029-04-13T00:00Z, the epoch of the built-in
 #: Apophis scenes: against an N-body integration of the same JPL#218 elements (REBOUND IAS15
-#: with the Sun, planets and Moon of DE421; docs/thesis.md, figures Q-sun-*, regenerated
+#: with the Sun, planets and Moon of DE421; docs/thesis.md, the figures Q-sun-…, regenerated
 #: there), which also checks these words.
 KEPLER_SUN_ERROR = ("the planets' perturbations are left out: on 2029-04-13T00:00Z (the built-in "
                     "Apophis scenes' epoch) it puts the Sun 1.0068 au away against 1.0057 au from an "
