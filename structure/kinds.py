@@ -24,8 +24,13 @@ BROKEN = 2
 ACTUATOR = 3
 """Kind code of a flexible cell that also carries a uniaxial actuator
 (docs/modelling.md#gas-and-actuation)."""
+FILM = 4
+"""Kind code of a fixed-surface film cell (Mylar, Kapton: two discs welded at the rim): slack
+until it reaches its Mylar-balloon shape, then held there by the stiff film
+(docs/modelling.md#fixed-surface-film-cells)."""
 #: Kind name → code.
-KIND_CODES = {"flexible": FLEXIBLE, "rigid": RIGID, "broken": BROKEN, "actuator": ACTUATOR}
+KIND_CODES = {"flexible": FLEXIBLE, "rigid": RIGID, "broken": BROKEN, "actuator": ACTUATOR,
+              "film": FILM}
 #: The cell kinds, in code order (``KINDS[code]`` is the name).
 KINDS = tuple(KIND_CODES)
 
@@ -35,7 +40,7 @@ def kind_codes(kinds: ArrayLike | None, n_cells: int) -> NDArray[np.int8]:
     if kinds is None:
         return np.full(n_cells, FLEXIBLE, dtype=np.int8)
     if (isinstance(kinds, np.ndarray) and kinds.dtype.kind in "iu" and kinds.shape == (n_cells,)
-            and n_cells and kinds.min() >= FLEXIBLE and kinds.max() <= ACTUATOR):
+            and n_cells and kinds.min() >= FLEXIBLE and kinds.max() <= FILM):
         return kinds.astype(np.int8)        # valid codes already (every CellArray step asks)
     arr = np.asarray(kinds)
     if arr.dtype.kind in "US":
@@ -44,8 +49,8 @@ def kind_codes(kinds: ArrayLike | None, n_cells: int) -> NDArray[np.int8]:
             raise InvalidInput(f"unknown cell kind(s) {unknown}; valid kinds: {sorted(KIND_CODES)}")
         arr = np.vectorize(KIND_CODES.__getitem__, otypes=[np.int8])(arr)
     arr = np.broadcast_to(np.asarray(arr, dtype=np.int64), (n_cells,))
-    bad = (arr < FLEXIBLE) | (arr > ACTUATOR)
+    bad = (arr < FLEXIBLE) | (arr > FILM)
     if bad.any():
-        raise InvalidInput(f"cell kind codes must be 0..3 ({KIND_CODES}); "
+        raise InvalidInput(f"cell kind codes must be {FLEXIBLE}..{FILM} ({KIND_CODES}); "
                            f"cells {np.flatnonzero(bad)[:5].tolist()} have {arr[bad][:5].tolist()}")
     return arr.astype(np.int8)

@@ -28,6 +28,11 @@ AIR_GAS_CONSTANT = 287.05
 DEFAULT_RIGID_FACTOR = 100.0
 """Stiffness multiplier of rigid cells (dimensionless)."""
 
+MYLAR_BALLOON_VOLUME = 2.0 * math.pi / 3.0 * float(ellipk(0.5)) / math.sqrt(2.0)
+"""Volume of a Mylar balloon of equatorial radius ``r`` over ``r³``:
+``V = (2π/3) (K(1/√2)/√2) r³ ≈ 2.7458 r³`` (Paulsen 1994; Mladenov & Oprea 2003; ``K`` of
+modulus ``1/√2``), the fixed-surface shape of a film cell (:mod:`structure.cells.properties`)."""
+
 
 def require_positive(name: str, value: float) -> float:
     """Return ``value`` as a float, or raise InvalidInput unless it is finite and > 0."""
@@ -160,6 +165,19 @@ class CellDesign:
     def reference_gas_mass(self) -> float:
         """Gas mass filling the reference radius, kg (:meth:`gas_mass_for_radius` of ``r_ref``)."""
         return float(self.gas_mass_for_radius(self.reference_radius))
+
+    def film_full_volume(self) -> float:
+        """Gas volume of a film cell at its fixed-surface shape, m³: the unstretched Mylar
+        balloon of equatorial radius ``r_ref``, ``V_d = 2.7458 r_ref³``
+        (:data:`MYLAR_BALLOON_VOLUME`; docs/modelling.md#fixed-surface-film-cells)."""
+        return MYLAR_BALLOON_VOLUME * self.reference_radius ** 3
+
+    def film_stretch(self) -> float:
+        """Radial strain of a taut film cell per pascal, 1/Pa: the equibiaxial membrane strain
+        of a thin sphere, ``ε = (1 − ν) p r_ref / (2 E t_ref)`` (Timoshenko & Woinowsky-Krieger,
+        *Theory of Plates and Shells*, §14.1), with ``ν = E/(2G) − 1`` of the wall material."""
+        nu = self.material.youngs_modulus / (2.0 * self.material.shear_modulus) - 1.0
+        return (1.0 - nu) * self.reference_radius / (2.0 * self.material.youngs_modulus * self.wall_thickness)
 
     def stowed_edge_length(self) -> float:
         """Edge length of an empty cell (a solid ball of the wall volume), m:

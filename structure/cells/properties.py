@@ -9,8 +9,9 @@ beam property of its 12 elements: the inner radius ``r = (3V/4π)^(1/3)``, the o
 cell mass ``m_cell = ρ V_s + m`` (Eq. 3-24) and the wall-force diagnostic
 ``F = (π/2) p r²`` (Eq. 3-39).  The cell kinds (:mod:`structure.kinds`) change the
 effective state: a rigid cell keeps its inflated design state with stiffened moduli, a
-broken one holds no gas.  A cell whose inner radius passes the rupture radius ``r_max``
-ruptures (:func:`check_rupture`).
+broken one holds no gas, a film cell cannot grow its surface past its Mylar-balloon shape
+(docs/modelling.md#fixed-surface-film-cells: its pressure then follows the ideal gas).  A
+cell whose inner radius passes the rupture radius ``r_max`` ruptures (:func:`check_rupture`).
 
 All functions are vectorised over cells; everything is SI (m, kg, s, Pa, K).
 """
@@ -26,8 +27,8 @@ from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
 from ..errors import CellRuptured, InvalidInput
-from ..kinds import ACTUATOR, BROKEN, FLEXIBLE, RIGID, kind_codes
-from .design import DEFAULT_RIGID_FACTOR, CellDesign, require_positive
+from ..kinds import BROKEN, FILM, FLEXIBLE, RIGID, kind_codes
+from .design import DEFAULT_RIGID_FACTOR, MYLAR_BALLOON_VOLUME, CellDesign, require_positive
 
 FloatArray = NDArray[np.float64]
 
@@ -63,7 +64,8 @@ class CellProperties:
         (Eq. 3-39).  With ``m R_s T = p V`` it equals ``(π/2) p r²``, which is how it
         is evaluated: continuous, and 0 at ``m_gas = 0`` where ``r = 0``.  It is a
         diagnostic only: the gas acts on the structure through ``rest_length``.
-    kind : kind codes (:data:`structure.kinds.FLEXIBLE`, ``RIGID``, ``BROKEN``, ``ACTUATOR``).
+    kind : kind codes (:data:`structure.kinds.FLEXIBLE`, ``RIGID``, ``BROKEN``, ``ACTUATOR``,
+        ``FILM``).
     """
 
     gas_mass: FloatArray
@@ -106,7 +108,8 @@ def cell_properties(m_gas: ArrayLike, design: CellDesign, temperature: ArrayLike
         inflated design state (gas mass ``rigid_gas_mass``, design temperature,
         whatever ``m_gas`` says) and have ``E``, ``G`` multiplied by
         ``rigid_factor``; ``BROKEN`` cells hold no gas (``m_gas`` read as 0);
-        ``FLEXIBLE`` and ``ACTUATOR`` cells follow ``m_gas``.
+        ``FLEXIBLE`` and ``ACTUATOR`` cells follow ``m_gas``; ``FILM`` cells follow it by the
+        fixed-surface law (:func:`film_state`, :func:`film_modulus`).
     rigid_factor : float
         Stiffness multiplier of rigid cells (default 100).
     rigid_gas_mass : float or array_like, optional
@@ -144,7 +147,7 @@ def cell_properties(m_gas: ArrayLike, design: CellDesign, temperature: ArrayLike
                                -_NEGATIVE_MASS_ROUNDOFF * design.reference_gas_mass, design.gas_constant,
                                design.pressure, design.wall_volume(), design.beam_area,
                                material.youngs_modulus, material.shear_modulus, material.density,
-                               block, codes)
+                               design.reference_radius, design.film_stretch(), block, codes)
     if not valid:
         _refuse_cell_state(m, temp, kind, rigid_factor, m_rigid, design)
     return CellProperties(kind=codes, **dict(zip(_KERNEL_FIELDS, block, strict=False)))
@@ -187,12 +190,13 @@ _KERNEL_FIELDS = ("gas_mass", "temperature", "volume", "radius", "outer_radius",
 def _cell_state_kernel(m_gas: FloatArray, temperature: FloatArray, kind: NDArray[np.integer],
                        rigid_mass: FloatArray, rigid_factor: float, design_temperature: float,
                        lowest: float, gas_constant: float, pressure: float, wall_volume: float,
-                       beam_area: float, e_mat: float, g_mat: float, density: float, out: FloatArray,
+                       beam_area: float, e_mat: float, g_mat: float, density: float,
+                       film_radius: float, film_stretch: float, out: FloatArray,
                        codes: NDArray[np.int8]) -> bool:
     """The properties of the cells into the rows of ``out`` (:data:`_KERNEL_FIELDS`, SI) and their
     kind codes into ``codes``, one pass per cell; ``False`` at the first input it refuses (a gas
     mass below ``lowest`` or not finite, a temperature not positive and finite, a kind code
-    outside 0..3, and on a rigid cell a rigid factor or gas mass that is not valid), which
+    outside 0..4, and on a rigid cell a rigid factor or gas mass that is not valid), which
     :func:`_refuse_cell_state` then names.  ``temperature`` and ``rigid_mass`` hold one value
     for every cell or one per cell.
 
@@ -202,8 +206,11 @@ def _cell_state_kernel(m_gas: FloatArray, temperature: FloatArray, kind: NDArray
     ``r = (3V/4π)^(1/3)``, ``r_o = (r³ + 3V_s/4π)^(1/3)``,
     ``L0 = 2 r_o`` (Eq. 3-28), ``I = (π/64)(r_o⁴ − r⁴) + A r²`` (Eq. 3-34), ``J = 2I``
     (Eq. 3-35), ``E, G = V_s/(V + V_s) E_mat, G_mat`` (Eq. 3-36/3-37), ``m_cell = ρ V_s + m``
-    (Eq. 3-24), ``F = (π/2) p r²`` (Eq. 3-39).  A compiled loop, in place of some forty
-    NumPy array operations at every step while the gas changes (see docs/performance.md).
+    (Eq. 3-24), ``F = (π/2) p r²`` (Eq. 3-39).  A film cell takes its volume, radius and
+    pressure from :func:`film_state` (``film_radius`` = ``r_ref``, ``film_stretch`` the strain
+    per pascal) and adds the membrane's pressure stiffness to ``E`` (:func:`film_modulus`).
+    A compiled loop, in place of some forty NumPy array operations at every step while the
+    gas changes (see docs/performance.md).
     A cell in the effective state of the one before it (the cells of one inflation) takes
     its column (the same numbers: the same operations on the same inputs), without the cube
     roots."""
@@ -213,11 +220,12 @@ def _cell_state_kernel(m_gas: FloatArray, temperature: FloatArray, kind: NDArray
     per_cell_t = temperature.shape[0] > 1
     per_cell_rigid = rigid_mass.shape[0] > 1
     last_m = last_t = last_f = math.nan
+    last_code = -1
     for c in range(m_gas.shape[0]):
         code = kind[c]
         m = m_gas[c]
         t = temperature[c] if per_cell_t else temperature[0]
-        if not (FLEXIBLE <= code <= ACTUATOR and m >= lowest and math.isfinite(m)
+        if not (FLEXIBLE <= code <= FILM and m >= lowest and math.isfinite(m)
                 and t > 0.0 and math.isfinite(t)):
             return False
         m = max(m, 0.0)
@@ -230,16 +238,26 @@ def _cell_state_kernel(m_gas: FloatArray, temperature: FloatArray, kind: NDArray
         elif code == BROKEN:
             m = 0.0
         codes[c] = code
-        if m == last_m and t == last_t and f == last_f:
+        if m == last_m and t == last_t and f == last_f and (code == FILM) == (last_code == FILM):
             for k in range(out.shape[0]):
                 out[k, c] = out[k, c - 1]
             continue
-        last_m, last_t, last_f = m, t, f
-        volume = m * gas_constant * t / pressure
-        radius = np.cbrt(3.0 * volume / four_pi)
+        last_m, last_t, last_f, last_code = m, t, f, code
+        if code == FILM:
+            volume, radius, p = film_state(m * gas_constant * t, pressure, film_radius, film_stretch)
+        else:
+            volume = m * gas_constant * t / pressure
+            radius = np.cbrt(3.0 * volume / four_pi)
+            p = pressure
         outer = np.cbrt(radius ** 3 + shell)
         inertia = math.pi / 64.0 * (outer ** 4 - radius ** 4) + beam_area * (radius * radius)
         fraction = wall_volume / (volume + wall_volume)
+        if code == FILM:
+            e_cell = film_modulus(fraction, e_mat, p, radius, 2.0 * outer, beam_area)
+            g_cell = e_cell * (g_mat / e_mat)
+        else:
+            e_cell = fraction * e_mat * f
+            g_cell = fraction * g_mat * f
         cell_mass = wall_mass + m
         out[0, c] = m
         out[1, c] = t
@@ -252,13 +270,60 @@ def _cell_state_kernel(m_gas: FloatArray, temperature: FloatArray, kind: NDArray
         out[8, c] = inertia
         out[9, c] = inertia
         out[10, c] = 2.0 * inertia
-        out[11, c] = fraction * e_mat * f
-        out[12, c] = fraction * g_mat * f
+        out[11, c] = e_cell
+        out[12, c] = g_cell
         out[13, c] = cell_mass
         out[14, c] = cell_mass / 12.0
-        out[15, c] = pressure
-        out[16, c] = 0.5 * math.pi * pressure * (radius * radius)
+        out[15, c] = p
+        out[16, c] = 0.5 * math.pi * p * (radius * radius)
     return True
+
+
+@njit(cache=True, error_model="numpy")
+def film_state(gas_energy: float, unfolding_pressure: float, full_radius: float,
+               stretch: float) -> tuple[float, float, float]:
+    """Volume (m³), equatorial radius (m) and pressure (Pa) of a fixed-surface film cell holding
+    gas of ``m R_s T`` = ``gas_energy`` (J) (docs/modelling.md#fixed-surface-film-cells).
+
+    Slack (below its fixed-surface shape) the film carries no stress and the gas sits at the
+    unfolding pressure ``p_0`` (the design's set pressure): ``V = m R_s T / p_0`` and the
+    Mylar-balloon radius ``r = (V / κ)^(1/3)``, ``κ`` = :data:`~structure.cells.design.MYLAR_BALLOON_VOLUME`.
+    Taut (at its shape, stretched by the membrane strain ``ε = s p``, ``s`` = ``stretch``
+    1/Pa): ``r = r_d (1 + s p)``, ``V = κ r³`` and the ideal gas ``p V = m R_s T``, i.e. the root
+    of ``p (1 + s p)³ = m R_s T / (κ r_d³)`` (Newton from ``p = m R_s T / (κ r_d³)``, above the
+    root: the left side is convex and increasing, so the iterates fall monotonically onto it).
+    The two meet at ``p = p_0``, ``r = r_d (1 + s p_0)``: continuous in the gas mass.
+
+    >>> v, r, p = film_state(0.1, 100.0, 0.05, 1e-6)   # taut: 0.1 J in a 5 cm balloon
+    >>> round(p, 1), round(p * v, 12)
+    (291.1, 0.1)
+    """
+    kappa = MYLAR_BALLOON_VOLUME
+    slack_volume = gas_energy / unfolding_pressure
+    taut = full_radius * (1.0 + stretch * unfolding_pressure)
+    if slack_volume <= kappa * taut ** 3:
+        return slack_volume, np.cbrt(slack_volume / kappa), unfolding_pressure
+    q = gas_energy / (kappa * full_radius ** 3)
+    p = q
+    for _ in range(50):
+        grow = 1.0 + stretch * p
+        step = (p * grow ** 3 - q) / (grow * grow * (1.0 + 4.0 * stretch * p))
+        p -= step
+        if step <= 1e-15 * p:
+            break
+    radius = full_radius * (1.0 + stretch * p)
+    return kappa * radius ** 3, radius, p
+
+
+@njit(cache=True)
+def film_modulus(fraction: float, e_mat: float, pressure: float, radius: float, rest_length: float,
+                 beam_area: float) -> float:
+    """Edge Young's modulus of a film cell, Pa: the smeared wall of Eq. 3-36, ``f E_mat``, plus
+    the membrane's pressure stiffness ``k_p = 2π p r`` (an inflated membrane pressed flat by
+    ``δ`` carries the pressure on its contact patch ``2π r δ``: Feng & Yang, J. Appl. Mech. 40
+    (1973) 209) as the modulus of the edge beam, ``k_p L0 / A``
+    (docs/modelling.md#fixed-surface-film-cells)."""
+    return fraction * e_mat + 2.0 * math.pi * pressure * radius * rest_length / beam_area
 
 
 def ruptured_cells(props: CellProperties, limit: float) -> NDArray[np.intp]:
