@@ -23,8 +23,10 @@ if TYPE_CHECKING:
 
     import xarray
 
+#: The distribution's name (``pyproject.toml``): also the ``source`` of every dataset.
+DISTRIBUTION = "cellular-inflatables"
 #: The installed distribution's version: declared once, in ``pyproject.toml``.
-__version__ = importlib.metadata.version("cellular-inflatables")
+__version__ = importlib.metadata.version(DISTRIBUTION)
 
 #: public name -> module that defines it (imported on first access)
 _LAZY = {"load_scene": "missions.api", "open_run": "missions.api",
@@ -34,14 +36,16 @@ __all__ = ["__version__", "run", *_LAZY]
 
 
 def run(scene: Any, *, overrides: Iterable[str] = (), output: str | PathLike[str] | None = None,
-        progress: bool = False) -> xarray.Dataset:
+        progress: bool = False, force: bool = False) -> xarray.Dataset:
     """Run a scene and return its dataset: :func:`missions.api.run`.
 
     ``scene`` is a built-in scene's name, a ``.toml`` path or a scene from
-    :func:`missions.load_scene`; nothing is written unless ``output`` names a file.
+    :func:`missions.load_scene`; nothing is written unless ``output`` names a file (or a
+    folder, for ``NAME.nc`` in it); ``force`` overwrites a file that is not a dataset of ours.
     """
     api = importlib.import_module("missions.api")   # by name: the facade sits above all layers
-    result: xarray.Dataset = api.run(scene, overrides=overrides, output=output, progress=progress)
+    result: xarray.Dataset = api.run(scene, overrides=overrides, output=output,
+                                     progress=progress, force=force)
     return result
 
 

@@ -9,18 +9,17 @@ reads one back with its labels, :func:`run_scene` is ``missions run``.
 
 from __future__ import annotations
 
-import errno
 import importlib
 import os
 import sys
-import tempfile
 import time
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from missions.output.dataset import Recorder
+from missions.output.dataset import Recorder, as_read_back, write_dataset
+from missions.output.destination import RefusedPath, WriteFailed, destination, stop_signals_deferred
 from missions.scenario.errors import ScenarioError
 from missions.simulate.progress import Interrupted, interruptible, progress
 from missions.simulate.simulation import rupture_variables
@@ -48,6 +47,9 @@ class RunResult:
     #: Lines about results the dataset holds but the user should know (NaN RSW axes, ...);
     #: also printed on stderr as ``missions: warning: ...`` and in the ``warnings`` attribute.
     warnings: tuple[str, ...] = ()
+    #: Stop signals (SIGINT, SIGTERM) that came while the dataset was being written: they
+    #: were held until it was (docs/faults.md#output-files).
+    signals: tuple[str, ...] = ()
 
 
 #: Studies a scene can run instead of a single time history: ``[analysis] kind`` →
@@ -85,33 +87,26 @@ def build_simulation(scene: Scene) -> Simulation:
     return StructureSimulation(scene)
 
 
-def check_output_path(output_path: str | os.PathLike[str], scene: Scene) -> None:
-    """Refuse, before any computing, a dataset path that cannot be written.
+def check_output_path(output_path: str | os.PathLike[str], scene: Scene,
+                      force: bool = False) -> Path:
+    """The file the dataset of ``scene`` goes to for ``output_path``, refused before any
+    computing if it cannot be written (:func:`missions.output.destination.destination`).
 
-    A :class:`ScenarioError` naming ``output_path``: a directory, one of the
-    scene's own files (it would be overwritten with netCDF), a folder that does
-    not exist, or one this user cannot write to.
+    A folder (existing, or a name ending in ``/``) means ``NAME.nc`` inside it.  A
+    :class:`ScenarioError` naming the path: a device, FIFO, link or other non-regular file;
+    an existing file that is not a dataset of ours (unless ``force``); one of the scene's
+    own files (even with ``force``); a folder that does not exist or cannot be written.
     """
-    path = Path(output_path)
-    if path.is_dir():
-        raise ScenarioError(path, (), "is a directory; give the dataset a file name such as "
-                            f"{path / (scene.name + '.nc')}")
+    try:
+        path = destination(output_path, force=force, folder_name=f"{scene.name}.nc")
+    except RefusedPath as error:
+        raise ScenarioError(error.path, (), error.message) from None
     files: tuple[str | Path, ...] = (scene.path, *scene.sources)
     own = {Path(s).resolve() for s in files if not str(s).startswith("--")}
     if path.resolve() in own:
         raise ScenarioError(path, (), "is the scenario file itself; the dataset would overwrite "
                             "it (give a .nc path)")
-    folder = path.resolve().parent
-    if not folder.is_dir():
-        raise ScenarioError(path, (), f"the folder {folder} does not exist")
-    try:                                  # a real write: also a read-only file system
-        with tempfile.TemporaryFile(dir=folder):
-            pass
-        if path.exists() and not os.access(path, os.W_OK):
-            raise PermissionError(errno.EACCES, "permission denied")
-    except OSError as error:
-        raise ScenarioError(path, (), f"cannot write in {folder}: "
-                            f"{error.strerror or error}") from None
+    return path
 
 
 @dataclass
@@ -134,7 +129,7 @@ class RunOutcome:
         dataset = self.recorder.to_dataset(scene, self.settings, complete=self.complete,
                                            reason=self.reason)
         if self.warnings:
-            dataset.attrs["warnings"] = "; ".join(self.warnings)
+            dataset.attrs["warnings"] = "\n".join(self.warnings)
         return dataset
 
 
@@ -159,8 +154,12 @@ def record_scene(scene: Scene, quiet: bool = True, max_wall_time: float | None =
     run that computes longer, with ``reason = "wall-time limit ..."`` naming the
     simulated time and step reached; the limit is checked between steps
     (docs/faults.md#endless-runs).  Warnings (:attr:`RunOutcome.warnings`, e.g. NaN
-    RSW variables) are printed on stderr as ``missions: warning: ...``.
+    RSW variables, and the scene's own ``warnings``) are printed on stderr as
+    ``missions: warning: ...``.
     """
+    scene_notes = tuple(getattr(scene, "warnings", ()))
+    for line in scene_notes:
+        print(f"missions: warning: {line}", file=sys.stderr)
     recorder = Recorder()
     settings: dict[str, Any] = {}
     sim: Simulation | None = None
@@ -200,31 +199,71 @@ def record_scene(scene: Scene, quiet: bool = True, max_wall_time: float | None =
     notes = tuple(warnings_of()) if warnings_of is not None else ()
     for line in notes:
         print(f"missions: warning: {line}", file=sys.stderr)
-    return RunOutcome(recorder, settings, complete, reason, stats, interrupted, ruptures, notes)
+    return RunOutcome(recorder, settings, complete, reason, stats, interrupted, ruptures,
+                      scene_notes + notes)
 
 
-def write_outcome(outcome: RunOutcome, path: str | os.PathLike[str], scene: Scene) -> None:
-    """Write ``outcome``'s dataset to ``path``; its warnings go in the ``warnings``
-    attribute (set in the written file: the recorder writes a fixed set)."""
-    outcome.recorder.write(path, scene, outcome.settings, complete=outcome.complete,
-                           reason=outcome.reason)
-    if outcome.warnings:
-        import netCDF4
+def write_outcome(outcome: RunOutcome, path: str | os.PathLike[str], scene: Scene) -> xr.Dataset:
+    """Write ``outcome``'s dataset (:meth:`RunOutcome.dataset`) to ``path``
+    (:func:`missions.output.dataset.write_dataset`) and return it.  A failed write raises
+    :class:`~missions.output.destination.WriteFailed` with ``kept = outcome``: the samples
+    stay in memory for another try (``write_outcome(error.kept, other_path, scene)``)."""
+    dataset = outcome.dataset(scene)
+    try:
+        write_dataset(dataset, path)
+    except WriteFailed as error:
+        error.kept = outcome
+        raise
+    return dataset
 
-        with netCDF4.Dataset(path, "a") as dataset:
-            dataset.setncattr("warnings", "; ".join(outcome.warnings))
+
+def _record_and_write(scene: Scene, path: Path, quiet: bool, max_wall_time: float | None,
+                      ) -> tuple[RunOutcome, xr.Dataset, tuple[str, ...]]:
+    """Run ``scene`` and write its dataset to ``path`` with the stop signals held outside
+    the run itself: the first SIGINT/SIGTERM stops the run between steps, any later one
+    (a second Ctrl-C) waits until the partial dataset is written.  Returns the outcome and
+    the dataset written and the signals held."""
+    with stop_signals_deferred() as held:
+        outcome = record_scene(scene, quiet, max_wall_time)
+        dataset = write_outcome(outcome, path, scene)
+    return outcome, dataset, tuple(held.received)
+
+
+#: Asked after a failed write, with its one-line message and the path tried: the path to
+#: try next (the same one after freeing space), or None to give up.
+Retry = Callable[[str, Path], str | os.PathLike[str] | None]
 
 
 def run_scene(scene: Scene, output_path: str | os.PathLike[str], quiet: bool = False,
-              max_wall_time: float | None = None) -> RunResult:
+              max_wall_time: float | None = None, force: bool = False,
+              retry: Retry | None = None) -> RunResult:
     """Run ``scene`` (:func:`record_scene`) and write its dataset to ``output_path``,
     complete or marked ``complete = "false: <reason>"``.  The path is checked
-    before anything is computed (:func:`check_output_path`)."""
-    check_output_path(output_path, scene)
-    outcome = record_scene(scene, quiet, max_wall_time)
-    write_outcome(outcome, output_path, scene)
-    return RunResult(str(output_path), outcome.complete, outcome.reason, outcome.statistics,
-                     outcome.interrupted, outcome.ruptures, outcome.warnings)
+    before anything is computed (:func:`check_output_path`, ``force`` to overwrite a file
+    that is not a dataset of ours).  If the write fails (a full disk), the samples stay in
+    memory and ``retry`` is asked where to write them (``missions run`` asks on a
+    terminal); without it, or when it gives up, :class:`WriteFailed` is raised."""
+    path = check_output_path(output_path, scene, force)
+    try:
+        outcome, _, signals = _record_and_write(scene, path, quiet, max_wall_time)
+    except WriteFailed as failed:
+        if retry is None or not isinstance(failed.kept, RunOutcome):
+            raise
+        outcome, signals, message = failed.kept, (), str(failed)
+        while True:
+            again = retry(message, path)
+            if again is None:
+                raise failed from None
+            try:
+                path = check_output_path(again, scene, force)
+                with stop_signals_deferred() as held:
+                    write_outcome(outcome, path, scene)
+                signals = tuple(held.received)
+                break
+            except (ScenarioError, WriteFailed) as error:
+                message = str(error)
+    return RunResult(str(path), outcome.complete, outcome.reason, outcome.statistics,
+                     outcome.interrupted, outcome.ruptures, outcome.warnings, signals)
 
 
 def load_scene(scene: str | os.PathLike[str] | Scene, overrides: Iterable[str] = ()) -> Scene:
@@ -234,17 +273,44 @@ def load_scene(scene: str | os.PathLike[str] | Scene, overrides: Iterable[str] =
     from missions.scenario.loading import Scene
     from missions.scenario.loading import load_scene as load
 
+    _check_type("scene", scene, (str, os.PathLike, Scene), "a built-in scene name (str), a "
+                ".toml path or a Scene from missions.load_scene")
+    overrides = _check_overrides(overrides)
     if isinstance(scene, Scene):
-        if tuple(overrides):
+        if overrides:
             raise ScenarioError(scene.name, (), "overrides apply to a scene name or path; "
                                 "pass them to load_scene(name, overrides) instead")
         return scene
     return load(scene, overrides)
 
 
+def _check_type(argument: str, value: object, expected: tuple[type, ...], text: str) -> None:
+    """Refuse ``value`` unless an instance of ``expected``: a TypeError in one sentence."""
+    if not isinstance(value, expected):
+        raise TypeError(f"{argument}: expected {text}; got {type(value).__name__} {value!r:.60}")
+
+
+def _check_overrides(overrides: object) -> list[str]:
+    """``overrides`` as a list of str; a single str (which would be taken character by
+    character) or anything else is a TypeError naming the argument."""
+    if isinstance(overrides, str | bytes):
+        raise TypeError(f"overrides: expected a list of 'KEY=VALUE' strings, not one string; "
+                        f"write overrides=[{overrides!r:.60}]")
+    if not isinstance(overrides, Iterable):
+        raise TypeError(f"overrides: expected a list of 'KEY=VALUE' strings; got "
+                        f"{type(overrides).__name__} {overrides!r:.60}")
+    listed = list(overrides)
+    for item in listed:
+        _check_type("overrides", item, (str,), "'KEY=VALUE' strings in the list")
+    return listed
+
+
 def run(scene: str | os.PathLike[str] | Scene, *, overrides: Iterable[str] = (),
-        output: str | os.PathLike[str] | None = None, progress: bool = False) -> xr.Dataset:
-    """Run a scene and return its dataset in memory (an :class:`xarray.Dataset`).
+        output: str | os.PathLike[str] | None = None, progress: bool = False,
+        force: bool = False) -> xr.Dataset:
+    """Run a scene and return its dataset in memory (an :class:`xarray.Dataset`), as
+    :func:`open_run` reads it back from the file: ``time`` decoded to ``datetime64``, the
+    seconds since the epoch in ``elapsed_time``, the component labels as coordinates.
 
     A run ended early by a failed step returns what ran, with the attribute
     ``complete = "false: <reason>"`` (as ``missions run``).
@@ -253,20 +319,34 @@ def run(scene: str | os.PathLike[str] | Scene, *, overrides: Iterable[str] = (),
     ----------
     scene : str, os.PathLike or Scene
         A built-in scene name, a ``.toml`` path or a loaded scene.
-    overrides : iterable of str
+    overrides : list of str
         ``"KEY=VALUE"`` field overrides, as ``missions run --set``.
     output : str or os.PathLike, optional
-        Also write the dataset there (netCDF4); nothing is written without it.
+        Also write the dataset there (netCDF4; a folder means ``NAME.nc`` inside it);
+        nothing is written without it.  A failed write raises
+        :class:`~missions.output.destination.WriteFailed` whose ``kept`` is the run.
     progress : bool
         Show a progress bar.
+    force : bool
+        Overwrite ``output`` even if it is a file that is not a dataset of ours.
+
+    Raises
+    ------
+    TypeError
+        An argument of the wrong type (one sentence naming it).
+    ScenarioError
+        A bad scene, override or output path, before anything is computed.
     """
+    if output is not None:
+        _check_type("output", output, (str, os.PathLike), "a file path (str or os.PathLike) or None")
+    _check_type("progress", progress, (bool,), "True or False")
+    _check_type("force", force, (bool,), "True or False")
     scene = load_scene(scene, overrides)
-    if output is not None:
-        check_output_path(output, scene)
-    outcome = record_scene(scene, quiet=not progress)
-    if output is not None:
-        write_outcome(outcome, output, scene)
-    return outcome.dataset(scene)
+    if output is None:
+        return as_read_back(record_scene(scene, quiet=not progress).dataset(scene))
+    path = check_output_path(output, scene, force)
+    _, dataset, _ = _record_and_write(scene, path, not progress, None)
+    return as_read_back(dataset)
 
 
 def open_run(path: str | os.PathLike[str]) -> xr.Dataset:
@@ -277,4 +357,5 @@ def open_run(path: str | os.PathLike[str]) -> xr.Dataset:
 
     from missions.output.dataset import restore_labels
 
+    _check_type("path", path, (str, os.PathLike), "the path (str or os.PathLike) of a dataset")
     return restore_labels(xr.open_dataset(path, engine="netcdf4"))

@@ -1,16 +1,18 @@
 """The ``missions`` command line (README.md).
 
 ``missions list | show NAME | check FILE | doctor | run NAME|FILE [-o PATH]
-[--set KEY=VALUE]... [--quiet] | report RUN.nc... [-o X.html|X.md] |
-export RUN.nc --vtk DIR | sweep NAME --over KEY=V1|V2 |
+[--set KEY=VALUE]... [--quiet] [--force] | report RUN.nc... [-o X.html|X.md] |
+export RUN.nc --vtk DIR [--stride N] | sweep NAME --over KEY=V1|V2 |
 accuracy NAME|FILE [-o TABLE.csv] [--set KEY=VALUE]... [--duration TIME] [--quick]
 [--budget SECONDS] [--com-error LENGTH] [--shape-error LENGTH] | effects NAME|FILE
 [--set KEY=VALUE]... [--duration TIME] [-o OUT.nc]``.
 
 Exit codes: 0 success; 1 the run failed or ended early (the partial dataset is
 still written); 2 bad usage or a bad scenario (one line naming the file and the
-field, no traceback). Heavy modules are imported only by the commands that
-need them.
+field, no traceback); 130 stopped by SIGINT/SIGTERM. Every command that writes
+refuses a destination that is not a regular file or a new name, and a file it did
+not write unless ``--force`` (:mod:`missions.output.destination`). Heavy modules
+are imported only by the commands that need them.
 """
 
 from __future__ import annotations
@@ -24,18 +26,13 @@ from typing import TYPE_CHECKING
 from missions import __version__
 
 if TYPE_CHECKING:
+    from pathlib import Path
+
     from missions.scenario.loading import Scene
 
 EXIT_OK, EXIT_RUN_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 #: Exit code of a run stopped by Ctrl-C or SIGTERM (128 + SIGINT, the shell's convention).
 EXIT_INTERRUPTED = 130
-
-#: Distributions ``missions doctor`` reports (import name, distribution name).
-DOCTOR_PACKAGES = (("numpy", "numpy"), ("scipy", "scipy"), ("rebound", "rebound"),
-                   ("astropy", "astropy"), ("skyfield", "skyfield"),
-                   ("skyfield_data", "skyfield-data"), ("xarray", "xarray"),
-                   ("netCDF4", "netCDF4"), ("pymsis", "pymsis"), ("tqdm", "tqdm"))
-
 
 def _error(message: str) -> None:
     print(f"missions: {message}", file=sys.stderr)
@@ -73,6 +70,8 @@ def _cmd_check(args: argparse.Namespace) -> int:
     from missions.scenario.loading import load_scene
 
     scene = load_scene(args.scene, args.overrides)
+    for line in getattr(scene, "warnings", ()):
+        _error(f"warning: {line}")
     print(f"ok: {scene.name}")
     return EXIT_OK
 
@@ -91,7 +90,20 @@ def _default_output(scene: Scene) -> str:
     return name
 
 
+def _ask_where(message: str, path: Path) -> str | None:
+    """After a failed write, on a terminal: where to write the run kept in memory (Enter:
+    ``path`` again, after freeing space); None on end of input (Ctrl-D)."""
+    print(f"missions: {message}; free some space and press Enter to try again, or type another "
+          f"path (Ctrl-D gives up): ", end="", file=sys.stderr, flush=True)
+    try:
+        return input().strip() or str(path)
+    except EOFError:
+        print(file=sys.stderr)
+        return None
+
+
 def _cmd_run(args: argparse.Namespace) -> int:
+    from missions.scenario.errors import ScenarioError
     from missions.scenario.loading import load_scene
     from missions.scenario.quantities import parse_quantity
 
@@ -99,16 +111,24 @@ def _cmd_run(args: argparse.Namespace) -> int:
     output = args.output or scene.output.path or _default_output(scene)
     limit = None if args.max_wall_time is None else parse_quantity(
         args.max_wall_time, "time", file="--max-wall-time", field=())
+    if limit is not None and not 0.0 < limit < float("inf"):
+        raise ScenarioError("--max-wall-time", (), f'expected a finite time > 0, e.g. "10 min"; '
+                            f"found {args.max_wall_time!r}")
 
     from missions.api import run_scene
     from orbit.errors import OrbitError
     from structure.errors import StructureError
 
     try:
-        result = run_scene(scene, output, quiet=args.quiet, max_wall_time=limit)
+        result = run_scene(scene, output, quiet=args.quiet, max_wall_time=limit, force=args.force,
+                           retry=_ask_where if sys.stdin.isatty() else None)
     except (StructureError, OrbitError) as error:
         _error(f"run of {scene.name!r} failed: {error} (partial dataset: {output})")
         return EXIT_RUN_FAILED
+    if result.signals and not result.interrupted:
+        _error(f"run of {scene.name!r} finished; {result.signals[0]} came while writing and "
+               f"waited for it (dataset: {result.path})")
+        return EXIT_INTERRUPTED
     if result.interrupted:
         _error(f"run of {scene.name!r} {result.reason} (partial dataset: {result.path})")
         return EXIT_INTERRUPTED
@@ -129,8 +149,18 @@ def _cmd_run(args: argparse.Namespace) -> int:
 def _cmd_dataset_files(args: argparse.Namespace) -> int:
     """``report`` and ``export``: the ``main`` of the module ``args.module``
     (:mod:`missions.output.report`, :mod:`missions.output.export`); a dataset that is
-    missing or unreadable, or an output name it refuses, is bad input (one line, exit 2)."""
+    missing, unreadable or not written by ``missions run``, or an output it refuses
+    (:mod:`missions.output.destination`), is bad input (one line, exit 2)."""
+    from missions.output import destination
+
     try:
+        for path in getattr(args, "datasets", [getattr(args, "dataset", None)]):
+            if not str(path).endswith(".csv"):      # report: accuracy tables go as they are
+                destination.require_dataset(path)
+        if getattr(args, "output", None):           # report -o
+            destination.destination(args.output, force=args.force,
+                                    recognise=destination.is_report_of_ours,
+                                    what="a report written by missions report")
         return int(importlib.import_module(args.module).main(args))
     except (OSError, ValueError) as error:
         _error(str(error))
@@ -154,6 +184,7 @@ def _duration(args: argparse.Namespace) -> float | None:
 def _cmd_accuracy(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    from missions.output.destination import study_destinations
     from missions.scenario.loading import load_scene
     from missions.studies import accuracy
 
@@ -165,7 +196,11 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
               file=sys.stderr, flush=True)
 
     scene = load_scene(args.scene, args.overrides)
-    if scene.control is not None or scene.orbit is not None:
+    flight = scene.control is not None or scene.orbit is not None    # their own default name
+    if args.output or not flight:
+        study_destinations(args.output or f"{scene.name}_accuracy.nc", args.force,
+                           ",".join(accuracy.COLUMNS))
+    if flight:
         from missions.studies.work_precision import run_and_present
 
         if scene.control is not None:
@@ -192,11 +227,14 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
 def _cmd_effects(args: argparse.Namespace) -> int:
     from pathlib import Path
 
+    from missions.output.destination import study_destinations
     from missions.studies import effects
 
     def show(line: effects.Line) -> None:
         print(f"  {line.effect.name}: {line.note or 'measured'}", file=sys.stderr, flush=True)
 
+    if args.output:
+        study_destinations(args.output, args.force)
     budget = effects.run_budget(args.scene, args.overrides, duration=_duration(args), on_line=show)
     output = args.output or f"{budget.scene_name}_effects.nc"
     effects.write_dataset(budget, output)
@@ -206,54 +244,10 @@ def _cmd_effects(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _ephemeris_report() -> tuple[bool, str]:
-    """(ok, line) about DE421 from skyfield-data, loaded offline."""
-    import os
-    import warnings
-
-    try:
-        import skyfield_data
-        from skyfield.api import Loader
-    except ImportError as error:
-        return False, f"DE421 ephemeris: cannot check ({error})"
-    with warnings.catch_warnings():
-        # skyfield-data warns that its Earth-orientation file has expired; the
-        # project uses timescale(builtin=True) and never reads that file.
-        warnings.simplefilter("ignore", RuntimeWarning)
-        directory = skyfield_data.get_skyfield_data_path()
-    path = os.path.join(directory, "de421.bsp")
-    if not os.path.isfile(path):
-        return False, f"DE421 ephemeris: missing (expected {path})"
-    loader = Loader(directory, verbose=False)
-    timescale = loader.timescale(builtin=True)
-    ephemeris = loader("de421.bsp")
-    try:
-        start = min(s.start_jd for s in ephemeris.spk.segments)
-        end = max(s.end_jd for s in ephemeris.spk.segments)
-    finally:
-        ephemeris.close()
-    first = timescale.tdb_jd(start).utc_strftime("%Y-%m-%d")
-    last = timescale.tdb_jd(end).utc_strftime("%Y-%m-%d")
-    return True, f"DE421 ephemeris: {path}, covers {first} to {last} (TDB)"
-
-
 def _cmd_doctor(args: argparse.Namespace) -> int:
-    import importlib.metadata
-    import platform
+    from missions.doctor import main as doctor
 
-    ok = True
-    print(f"cellular-inflatables {__version__}")
-    print(f"python {platform.python_version()} ({sys.executable})")
-    for module, distribution in DOCTOR_PACKAGES:
-        try:
-            importlib.import_module(module)
-            print(f"{distribution} {importlib.metadata.version(distribution)}")
-        except ImportError as error:
-            ok = False
-            print(f"{distribution}: not importable ({error})")
-    ephemeris_ok, line = _ephemeris_report()
-    print(line)
-    return EXIT_OK if ok and ephemeris_ok else EXIT_RUN_FAILED
+    return doctor()
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -280,6 +274,10 @@ def _parser() -> argparse.ArgumentParser:
                          metavar="KEY=VALUE",
                          help='override a field, e.g. --set solver.step="0.05 s" (repeatable)')
 
+    def add_force(sub: argparse.ArgumentParser) -> None:
+        sub.add_argument("--force", action="store_true",
+                         help="overwrite an existing file that missions did not write")
+
     command("list", "list the built-in scenes", _cmd_list)
     add_overrides(command("show", "print a scene's fully resolved TOML", _cmd_show, "NAME|FILE"))
     add_overrides(command("check", "validate a scenario file", _cmd_check, "FILE|NAME"))
@@ -290,6 +288,7 @@ def _parser() -> argparse.ArgumentParser:
                      help="dataset path (default [output] path, else NAME.nc)")
     add_overrides(sub)
     sub.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_force(sub)
     sub.add_argument("--max-wall-time", metavar="TIME",
                      help='stop after TIME of computing, e.g. "10 min"; the dataset is kept and '
                           'marked incomplete (exit 1)')
@@ -301,6 +300,7 @@ def _parser() -> argparse.ArgumentParser:
         sub.add_argument("-o", "--output", metavar=output, help=output_help)
         add_overrides(sub)
         sub.add_argument("--duration", metavar="TIME", help=duration_help)
+        add_force(sub)
         return sub
 
     sub = study("accuracy", "work-precision study of a scene's solver settings", _cmd_accuracy,
@@ -328,6 +328,7 @@ def _parser() -> argparse.ArgumentParser:
     sub.add_argument("-o", "--output", metavar="PATH",
                      help="write the report here: X.html (self-contained, with figures) or X.md "
                           "(tables); without -o the Markdown goes to standard output")
+    add_force(sub)
 
     sub = command("export", "write a dataset as ParaView (VTK) time series", _cmd_dataset_files,
                   module="missions.output.export")
@@ -336,6 +337,7 @@ def _parser() -> argparse.ArgumentParser:
                      help="directory of the .pvd series and their .vtu files")
     sub.add_argument("--stride", type=int, default=1, metavar="N",
                      help="every N-th time sample (default 1: all)")
+    add_force(sub)
 
     sub = command("sweep", "run a scene over combinations of field values", _cmd_sweep, "NAME|FILE")
     sub.add_argument("--over", action="append", default=[], metavar="KEY=V1|V2|...",
@@ -362,15 +364,19 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``missions`` command; returns the exit code."""
+    from missions.output.destination import RefusedPath, WriteFailed
     from missions.scenario.errors import ScenarioError
 
     args = _parser().parse_args(argv)
     handler: Callable[[argparse.Namespace], int] = args.handler
     try:
         return handler(args)
-    except ScenarioError as error:
+    except (ScenarioError, RefusedPath) as error:
         _error(str(error))
         return EXIT_BAD_INPUT
+    except WriteFailed as error:
+        _error(f"{error} (nothing was left there)")
+        return EXIT_RUN_FAILED
     except KeyboardInterrupt:
         _error("interrupted")
         return EXIT_INTERRUPTED

@@ -101,11 +101,25 @@ def test_unknown_builtin_lists_the_names(builtins, capsys):
 
 
 def test_doctor_reports_versions_and_de421_coverage():
+    # every runtime dependency of pyproject.toml, each with its installed version (it used
+    # to miss numba, matplotlib, meshio, threadpoolctl and pypardiso)
+    import importlib.metadata
+    import re
+
     result = run("doctor")
     assert result.returncode == 0, result.stdout + result.stderr
-    for name in ("python", "numpy", "scipy", "rebound", "astropy", "skyfield", "xarray",
-                 "netCDF4", "pymsis"):
-        assert any(line.startswith(name) for line in result.stdout.splitlines()), name
+    # the installed metadata (pyproject.toml's dependencies as of the last pip install)
+    names = [re.match(r"[A-Za-z0-9._-]+", d).group()
+             for d in importlib.metadata.requires("cellular-inflatables") if "extra ==" not in d]
+    assert {"numba", "matplotlib", "meshio", "pypardiso"} <= set(names)
+    lines = result.stdout.splitlines()
+    assert lines[1].startswith("python ")
+    for name in names:
+        try:
+            expected = f"{name} {importlib.metadata.version(name)}"
+        except importlib.metadata.PackageNotFoundError:
+            expected = f"{name}: not needed here"
+        assert any(line.startswith(expected) for line in lines), (expected, lines)
     (line,) = [text for text in result.stdout.splitlines() if text.startswith("DE421")]
     assert "de421.bsp" in line and "covers 1899-07-28 to 2053-10-08" in line
 
@@ -148,7 +162,9 @@ def test_progress_bar_only_on_a_terminal_and_not_quiet(tty, quiet, drawn):
 def _unwritable_outputs(tmp_path):
     """(id, -o argument or None, extra --set) of dataset paths that cannot be written."""
     return [("missing-folder", tmp_path / "no" / "such" / "out.nc", ()),
-            ("directory", tmp_path, ()),
+            # a folder now means NAME.nc inside it (tests/test_output_safety.py); a FIFO
+            # would have been replaced by the final rename
+            ("fifo", tmp_path / "pipe", ()),
             ("scenario-itself", tmp_path / "base.toml", ()),
             ("read-only-folder", Path("/proc/out.nc"), ()),
             ("name-escapes", None, ("scene.name=../../x",))]
@@ -163,6 +179,8 @@ def test_run_refuses_an_unwritable_output_before_computing(tmp_path, case):
         pytest.skip("needs Linux /proc as a folder no one can write to")
     path = tmp_path / "base.toml"
     path.write_text(BASE)
+    if name == "fifo":
+        os.mkfifo(output)
     args = ["run", path, "--quiet", *(a for o in overrides for a in ("--set", o))]
     if output is not None:
         args += ["-o", output]

@@ -9,6 +9,7 @@ import xarray as xr
 
 from missions.output import variables
 from missions.output.dataset import Recorder
+from missions.output.destination import WriteFailed
 from missions.output.variables import VARIABLES
 from missions.scenario.loading import load_scene
 
@@ -144,7 +145,8 @@ def test_failed_write_leaves_the_previous_file(scene, tmp_path, monkeypatch):
         raise OSError("disk full")
 
     monkeypatch.setattr(xr.Dataset, "to_netcdf", broken_to_netcdf)
-    with pytest.raises(OSError, match="disk full"):
+    # one line naming the file (missions.output.destination.WriteFailed), the old file kept
+    with pytest.raises(WriteFailed, match=r"^cannot write .*run\.nc: disk full$"):
         filled_recorder().write(path, scene, complete=False, reason="test")
     assert path.read_bytes() == before
     assert not list(tmp_path.glob(".*tmp"))

@@ -297,16 +297,17 @@ def test_a_wall_time_limit_stops_between_steps(tmp_path):
 
 
 def test_the_cli_wall_time_limit_keeps_the_dataset_and_exits_1(tmp_path):
-    # --max-wall-time "0 s" is passed at the first progress report: the stop is
-    # deterministic, the dataset is written and marked incomplete (docs/faults.md).
+    # --max-wall-time "1 us" is passed at the first progress report (a step takes far
+    # longer; 0 s is refused as absurd): the stop is deterministic, the dataset is written
+    # and marked incomplete (docs/faults.md).
     out = tmp_path / "impact.nc"
     done = missions("run", str(impact_scene(tmp_path, impulse="1 mN s")), "-o", str(out),
-                    "--quiet", "--max-wall-time", "0 s")
+                    "--quiet", "--max-wall-time", "1 us")
     assert done.returncode == 1, done.stderr
     line = done.stderr.strip()
-    assert "\n" not in line and "ended early: wall-time limit of 0 s reached at t = " in line
+    assert "\n" not in line and "ended early: wall-time limit of 1e-06 s reached at t = " in line
     ds = xr.open_dataset(out, decode_times=False)
-    assert ds.attrs["complete"].startswith("false: wall-time limit of 0 s") and ds.sizes["time"] >= 1
+    assert ds.attrs["complete"].startswith("false: wall-time limit of 1e-06 s") and ds.sizes["time"] >= 1
     bad = missions("run", str(impact_scene(tmp_path)), "--max-wall-time", "ten")
     assert bad.returncode == 2 and "--max-wall-time" in bad.stderr and "\n" not in bad.stderr.strip()
 

@@ -18,7 +18,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 #: Layers from the bottom up; a module may import from its own layer and those below.
 LAYERS = ["structure", "orbit", "missions.output", "missions.scenario", "missions.simulate",
-          "missions.studies", "missions.api", "missions.sweep", "missions.cli", "missions.__main__"]
+          "missions.studies", "missions.api", "missions.sweep", "missions.doctor", "missions.cli",
+          "missions.__main__"]
 #: The two cores are peers that never import each other.
 PEERS = {"structure": "orbit", "orbit": "structure"}
 

@@ -27,7 +27,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from missions import __version__
+from missions import DISTRIBUTION, __version__
+from missions.output.destination import write_atomically
 from missions.output.variables import (
     COMPONENT_LABELS,
     INDEX_DIMS,
@@ -48,7 +49,8 @@ if TYPE_CHECKING:
 #: not import (docs/architecture.md, tests/test_layers.py), so mypy sees it as ``Any``.
 DatasetScene = Any
 
-SOURCE = f"cellular-inflatables {__version__}"
+#: The ``source`` attribute of every dataset: how :mod:`missions.output.destination` knows ours.
+SOURCE = f"{DISTRIBUTION} {__version__}"
 
 
 def _utc_now() -> datetime.datetime:
@@ -253,18 +255,16 @@ class Recorder:
         return write_dataset(self.to_dataset(scene, settings, complete, reason), path)
 
 
-def write_dataset(dataset: xr.Dataset, path: str | os.PathLike[str]) -> Path:
-    """Write a run (or sweep) dataset to ``path`` as netCDF4, via a temporary file and
-    a rename, so ``path`` is never left half-written: component labels as CF label
-    variables (:func:`label_variables`), strings as character arrays, ACDD
-    ``coverage_content_type`` on every variable, numeric data compressed. Returns the path."""
+def _as_file(dataset: xr.Dataset) -> tuple[xr.Dataset, dict[Hashable, dict[str, Any]]]:
+    """``dataset`` as it goes into the file, and its netCDF encoding: component labels as
+    CF label variables (:func:`label_variables`), strings as character arrays, ACDD
+    ``coverage_content_type`` on every variable, numeric data compressed, time in float64 s."""
     dataset = label_variables(dataset.copy())      # new attrs: the caller's are left alone
     for name, var in dataset.variables.items():
         var.attrs["coverage_content_type"] = coverage_content_type(
             name, is_coordinate=name in dataset.coords)
     # the time values count SI seconds: no leap second is inserted (CF-1.11 section 4.4.3)
     dataset["time"].attrs["units_metadata"] = "leap_seconds: none"
-    path = Path(path)
     encoding: dict[Hashable, dict[str, Any]] = {}
     for name, var in dataset.variables.items():
         if var.dtype == object:       # strings as CF character arrays
@@ -274,14 +274,26 @@ def write_dataset(dataset: xr.Dataset, path: str | os.PathLike[str]) -> Path:
         else:
             encoding[name] = {"zlib": True, "complevel": 4}
     encoding["time"]["dtype"] = "float64"
-    temporary = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    try:
-        dataset.to_netcdf(temporary, engine="netcdf4", encoding=encoding)
-        os.replace(temporary, path)
-    finally:
-        if temporary.exists():
-            temporary.unlink()
-    return path
+    return dataset, encoding
+
+
+def write_dataset(dataset: xr.Dataset, path: str | os.PathLike[str]) -> Path:
+    """Write a run (or sweep) dataset to ``path`` as netCDF4 (:func:`_as_file`), through a
+    temporary file in the same folder renamed over ``path``
+    (:func:`missions.output.destination.write_atomically`: never half-written, stop signals
+    held, a failed write raises ``WriteFailed``).  Returns the path."""
+    prepared, encoding = _as_file(dataset)
+    return write_atomically(path, lambda temporary: prepared.to_netcdf(
+        temporary, engine="netcdf4", encoding=encoding))
+
+
+def as_read_back(dataset: xr.Dataset) -> xr.Dataset:
+    """``dataset`` as :func:`missions.api.open_run` reads it back from :func:`write_dataset`'s
+    file: CF-decoded (``time`` as ``datetime64``), with the file's attributes and labels."""
+    import xarray as xr
+
+    prepared, _ = _as_file(dataset)
+    return restore_labels(xr.decode_cf(prepared))
 
 
 def label_variables(dataset: xr.Dataset) -> xr.Dataset:

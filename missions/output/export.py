@@ -19,6 +19,7 @@ Points are the node positions in the structure frame (m), as in the dataset.
 from __future__ import annotations
 
 import argparse
+import functools
 import os
 from collections.abc import Iterable
 from pathlib import Path
@@ -27,7 +28,9 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
+from missions import DISTRIBUTION, __version__
 from missions.output.dataset import restore_labels
+from missions.output.destination import RefusedPath, write_atomically, write_text
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -40,6 +43,9 @@ HEXAHEDRON_ORDER = (0, 1, 3, 2, 4, 5, 7, 6)
 SERIES = {"lattice": ("line", "element_nodes", "node"),
           "faces": ("quad", "face_nodes", "face"),
           "cells": ("hexahedron", "cell_nodes", "cell")}
+
+#: The comment that marks a ``.pvd`` file as written by ``missions export``.
+PVD_MARKER = f"<!-- written by {DISTRIBUTION}"
 
 
 def _fields(ds: xr.Dataset, dim: str, index: int) -> dict[str, np.ndarray]:
@@ -62,8 +68,32 @@ def write_pvd(path: str | os.PathLike[str], entries: Iterable[tuple[float, str]]
     """A ParaView collection file listing ``(time, file name)`` entries."""
     rows = "\n".join(f'    <DataSet timestep="{t!r}" group="" part="0" file={quoteattr(name)}/>'
                      for t, name in entries)
-    Path(path).write_text('<?xml version="1.0"?>\n<VTKFile type="Collection" version="0.1">\n'
-                          f"  <Collection>\n{rows}\n  </Collection>\n</VTKFile>\n")
+    write_text(path, f'<?xml version="1.0"?>\n{PVD_MARKER} {__version__}: missions export -->\n'
+                     '<VTKFile type="Collection" version="0.1">\n'
+                     f"  <Collection>\n{rows}\n  </Collection>\n</VTKFile>\n")
+
+
+def check_folder(directory: str | os.PathLike[str], force: bool = False) -> Path:
+    """The folder ``export_vtk`` may write into: a new name (its parent must exist), or a
+    folder whose ``lattice``/``faces``/``cells`` files, if any, a ``missions export``
+    wrote (its ``.pvd`` carries :data:`PVD_MARKER`); else only with ``force``.  Raises
+    :class:`~missions.output.destination.RefusedPath`."""
+    folder = Path(directory)
+    if not folder.exists():
+        if not folder.parent.is_dir():
+            raise RefusedPath(folder, f"the folder {folder.parent.resolve()} does not exist")
+        return folder
+    if not folder.is_dir():
+        raise RefusedPath(folder, "is not a folder; --vtk expects a folder (new or from an "
+                          "earlier missions export)")
+    ours = [f for f in SERIES if (folder / f"{f}.pvd").is_file()
+            and PVD_MARKER in (folder / f"{f}.pvd").read_text(errors="replace")[:200]]
+    clashing = sorted(p.name for s in SERIES for p in folder.glob(f"{s}*")
+                      if p.suffix in (".pvd", ".vtu"))
+    if clashing and not ours and not force:
+        raise RefusedPath(folder, f"holds {clashing[0]}, not written by missions export; give "
+                          "--force to overwrite, or another folder")
+    return folder
 
 
 def export_vtk(dataset_path: str | os.PathLike[str], directory: str | os.PathLike[str],
@@ -73,15 +103,18 @@ def export_vtk(dataset_path: str | os.PathLike[str], directory: str | os.PathLik
     import meshio
     import xarray as xr
 
+    if stride < 1:
+        raise ValueError(f"--stride: expected a whole number >= 1 (every N-th sample); "
+                         f"found {stride}")
     folder = Path(directory)
-    folder.mkdir(parents=True, exist_ok=True)
+    folder.mkdir(exist_ok=True)
     with xr.open_dataset(dataset_path, engine="netcdf4", decode_times=False) as raw:
         ds = restore_labels(raw)
         if "node_position" not in ds:
             raise ValueError(f"{dataset_path}: no node_position to export (record it with "
                              f"[output] variables)")
         times = np.asarray(ds.time.values, float)
-        samples = range(0, len(times), max(1, int(stride)))
+        samples = range(0, len(times), stride)
         written = []
         for series, (cell_type, connectivity, dim) in SERIES.items():
             if connectivity not in ds:
@@ -99,19 +132,23 @@ def export_vtk(dataset_path: str | os.PathLike[str], directory: str | os.PathLik
                 cell_data = {} if dim == "node" else {k: [v] for k, v in
                                                       _fields(ds, dim, index).items()}
                 name = f"{series}_{index:06d}.vtu"
-                meshio.write(folder / name, meshio.Mesh(x, [(cell_type, cells)],
-                                                           point_data=point_data,
-                                                           cell_data=cell_data))
+                mesh = meshio.Mesh(x, [(cell_type, cells)], point_data=point_data,
+                                   cell_data=cell_data)
+                write_atomically(folder / name, functools.partial(meshio.write, mesh=mesh,
+                                                                  file_format="vtu"))
                 entries.append((float(times[index]), name))
             write_pvd(folder / f"{series}.pvd", entries)
             written.append(folder / f"{series}.pvd")
+    if not written:
+        raise ValueError(f"{dataset_path}: no element_nodes, face_nodes or cell_nodes to "
+                         "export (nothing written)")
     return written
 
 
 def main(args: argparse.Namespace) -> int:
-    """``missions export RUN.nc --vtk DIR [--stride N]``."""
-    if not Path(args.dataset).is_file():
-        raise FileNotFoundError(f"no such dataset: {args.dataset}")
-    for path in export_vtk(args.dataset, args.vtk, args.stride):
+    """``missions export RUN.nc --vtk DIR [--stride N] [--force]`` (the CLI has checked that
+    RUN.nc is a dataset of ours)."""
+    folder = check_folder(args.vtk, args.force)
+    for path in export_vtk(args.dataset, folder, args.stride):
         print(f"wrote {path}")
     return 0
