@@ -210,7 +210,7 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
             from missions.studies.orbit_accuracy import STUDY as row_study
             limit = args.com_error
         return run_and_present(row_study, args.scene, args.overrides, duration, args.budget,
-                               args.output, limit)
+                               args.output, limit, quick=args.quick)
     study = accuracy.run_study(args.scene, args.overrides, duration=duration, quick=args.quick,
                                budget=args.budget, on_rung=show)
     output = args.output or f"{study.scene_name}_accuracy.nc"
@@ -308,7 +308,8 @@ def _parser() -> argparse.ArgumentParser:
                 "structure-only scene); the plot goes beside it as .png",
                 'simulate only the first TIME, e.g. "10 s" (later schedule entries dropped)')
     sub.add_argument("--quick", action="store_true",
-                     help="at most the first 1 s and a 5 s budget per run (about a minute)")
+                     help="short study, a 5 s budget per run: structure scenes the first 1 s, "
+                          "orbit scenes 5 coupling steps, control scenes 3 cycles")
     sub.add_argument("--budget", type=float, metavar="SECONDS",
                      help="wall-time limit of each run (default 300, --quick 5)")
     sub.add_argument("--com-error", metavar="LENGTH",

@@ -9,35 +9,39 @@ sense:
 
     Q = argmin Σ m_i |x_i − Q p_i|²    (Kabsch 1976; Horn 1987)
 
-solved with Horn's quaternion method
-(:func:`structure.mechanics.rotations.best_fit_quaternion`): with the
-cross-covariance ``H = Σ m_i p_i x_iᵀ`` (both sets centred on their weighted means), the unit
-quaternion of ``Q`` is the eigenvector of the largest eigenvalue of the
-symmetric 4×4 matrix
-
-    N = [[ tr H,        H23 − H32,        H31 − H13,        H12 − H21      ],
-         [ H23 − H32,   H11 − H22 − H33,  H12 + H21,        H31 + H13      ],
-         [ H31 − H13,   H12 + H21,       −H11 + H22 − H33,  H23 + H32      ],
-         [ H12 − H21,   H31 + H13,        H23 + H32,       −H11 − H22 + H33]]
-
-(Horn, "Closed-form solution of absolute orientation using unit quaternions",
-JOSA A 4, 1987, Eq. in §4).  The rotation is proper by construction (no
-reflection case as in the SVD form) and defined whenever the nodes are not all
-on one line.  Quaternions are (w, x, y, z), scalar first, sign chosen with
-w ≥ 0 (the convention of :func:`structure.mechanics.rotations.quaternion_to_matrix`).
+solved with :meth:`scipy.spatial.transform.Rotation.align_vectors` (weights ``m_i``, both
+sets centred on their mass-weighted means): the Kabsch solution by the SVD of the
+cross-covariance ``H = Σ m_i p_i x_iᵀ`` with the reflection case excluded, i.e. a proper
+rotation, defined whenever the nodes are not all on one line.  It replaces a hand-written
+Horn (JOSA A 4, 1987) eigenvector solution (``structure.mechanics.rotations.best_fit_quaternion``,
+which the structure core keeps for itself); the two agree to round-off (tests/test_attitude.py).
+Quaternions are (w, x, y, z), scalar first, sign chosen with w ≥ 0 (the convention of
+:func:`structure.mechanics.rotations.quaternion_to_matrix` and of the dataset's
+``attitude_quaternion``); scipy's are scalar last, hence ``scalar_first=True``.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.spatial.transform import Rotation
 
 from orbit.errors import InvalidInput
 from orbit.frames import rsw_basis
-from structure.mechanics.rotations import best_fit_quaternion
 
-# The attitude itself is structure.mechanics.rotations.best_fit_quaternion, re-exported.
 __all__ = ["best_fit_quaternion", "rsw_angles", "rsw_rows"]
+
+
+def best_fit_quaternion(p: ArrayLike, x: ArrayLike, m: ArrayLike) -> NDArray[np.float64]:
+    """Unit quaternion (w, x, y, z), ``w ≥ 0``, of the mass-weighted best-fit rotation taking
+    the node positions ``p`` (n, 3; m) to ``x`` (n, 3; m), weights the node masses ``m``
+    (n,; kg): ``Q = argmin Σ m_i |x_i − c_x − Q (p_i − c_p)|²`` (Kabsch 1976), by
+    :meth:`scipy.spatial.transform.Rotation.align_vectors`."""
+    p, x, m = (np.asarray(a, dtype=float) for a in (p, x, m))
+    w = m / m.sum()
+    rotation, _ = Rotation.align_vectors(x - w @ x, p - w @ p, weights=m)
+    q: NDArray[np.float64] = rotation.as_quat(canonical=True, scalar_first=True)
+    return q
 
 
 def rsw_angles(Q_body_to_orbit: ArrayLike, rsw_from_orbit: ArrayLike) -> NDArray[np.float64]:
@@ -48,12 +52,18 @@ def rsw_angles(Q_body_to_orbit: ArrayLike, rsw_from_orbit: ArrayLike) -> NDArray
     about the new S, then φ about the new R; ψ, φ ∈ (−π, π], θ ∈ [−π/2, π/2]).
     For a lattice whose x axis starts along R, ψ is the in-plane (pitch)
     libration angle about the orbit normal.
+
+    The angles are scipy's intrinsic ``"ZYX"`` Euler angles of ``C``
+    (:meth:`scipy.spatial.transform.Rotation.as_euler`), reversed; NaN where ``C`` is not
+    finite (undefined RSW axes, :func:`rsw_rows`).  At θ = ±π/2 (gimbal lock) scipy warns and
+    puts the whole turn about W into ψ.
     """
     C = np.asarray(rsw_from_orbit, dtype=float) @ np.asarray(Q_body_to_orbit, dtype=float)
-    psi = np.arctan2(C[1, 0], C[0, 0])
-    theta = np.arcsin(np.clip(-C[2, 0], -1.0, 1.0))
-    phi = np.arctan2(C[2, 1], C[2, 2])
-    return np.array([phi, theta, psi])
+    if not np.isfinite(C).all():
+        return np.full(3, np.nan)
+    psi_theta_phi = Rotation.from_matrix(C).as_euler("ZYX")
+    angles: NDArray[np.float64] = psi_theta_phi[::-1]
+    return angles
 
 
 def rsw_rows(r: ArrayLike, v: ArrayLike) -> NDArray[np.float64]:

@@ -1,5 +1,8 @@
-"""Progress of a run on stderr: a tqdm bar in simulated seconds, shown only when
-stderr is a terminal and the user did not ask for ``--quiet``; and its
+"""Progress of a run: a tqdm bar in simulated seconds, unless the user asked for
+``--quiet`` (``progress=False`` in :func:`missions.run`).  On the command line the bar goes
+to stderr and is drawn only when stderr is a terminal; in a Jupyter kernel (where stderr is
+never a terminal) it is ``tqdm.auto``'s bar, an ipywidgets widget where ipywidgets is
+installed (the ``notebooks`` extra), else text in the cell's output.  And its
 interruption: Ctrl-C (SIGINT) or SIGTERM stop the run between two steps so that
 what was computed is written (docs/faults.md)."""
 
@@ -49,6 +52,15 @@ class _Bar:
             self._bar.update(t - self._bar.n)
 
 
+def in_jupyter_kernel() -> bool:
+    """Whether this Python is a Jupyter kernel (an IPython shell with a ``kernel``: the
+    notebook, JupyterLab, VS Code; not the terminal IPython).  IPython is not imported
+    here: a kernel has imported it already."""
+    ipython = sys.modules.get("IPython")
+    shell = ipython.get_ipython() if ipython is not None else None
+    return getattr(shell, "kernel", None) is not None
+
+
 @contextlib.contextmanager
 def progress(total_seconds: float, quiet: bool = False,
              stream: TextIO | None = None) -> Iterator[Progress]:
@@ -62,13 +74,18 @@ def progress(total_seconds: float, quiet: bool = False,
         No bar at all.
     stream : file, optional
         Where the bar goes (default ``sys.stderr``); a bar is drawn only if
-        ``stream.isatty()``.
+        ``stream.isatty()``, or, with the default stream, in a Jupyter kernel
+        (:func:`in_jupyter_kernel`: then the bar is ``tqdm.auto``'s).
     """
+    notebook = stream is None and in_jupyter_kernel()
     stream = sys.stderr if stream is None else stream
-    if quiet or not stream.isatty():
+    if quiet or not (notebook or stream.isatty()):
         yield _Silent()
         return
-    from tqdm import tqdm
+    if notebook:
+        from tqdm.auto import tqdm
+    else:
+        from tqdm import tqdm
 
     with tqdm(total=float(total_seconds), file=stream, unit="s", unit_scale=False,
               bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} s simulated [{elapsed}<{remaining}]",

@@ -256,6 +256,17 @@ def shortened(scene: Scene, duration: float, directory: str | Path) -> Path:
     return path
 
 
+def quick_limits(quick: bool, duration: float | None, budget: float | None, full: float,
+                 short: float) -> tuple[float | None, float | None]:
+    """The study's duration (s) and per-rung wall-time budget (s) under ``--quick``: the
+    duration (``duration``, else the scene's ``full``) cut to at most ``short`` and the budget,
+    unless given, :data:`QUICK_BUDGET`; without ``quick`` both unchanged.  Every
+    ``missions accuracy`` study (structure, orbit, control) shortens itself so."""
+    if not quick:
+        return duration, budget
+    return min(duration or full, short), budget or QUICK_BUDGET
+
+
 def _setting(solver: dict[str, Any]) -> str:
     if solver["integrator"] == "generalized-alpha":
         return (f"tolerance {solver['tolerance']:g} m" if solver["adaptive"]
@@ -280,9 +291,8 @@ def run_study(name_or_path: str | Path, overrides: Iterable[str] = (),
         if getattr(base, section) is not None:
             raise ScenarioError(base.path, (section,), "the accuracy study runs the structure "
                                 "alone; remove this section or use a structure-only scene")
-    if quick:
-        duration = min(duration or base.duration, QUICK_DURATION)
-    budget = budget or (QUICK_BUDGET if quick else BUDGET)
+    duration, budget = quick_limits(quick, duration, budget, base.duration, QUICK_DURATION)
+    budget = budget or BUDGET
     ladder = list(ladder) if ladder is not None else default_ladder(base)
     reference = reference or default_reference(base, ladder)
     study_duration = duration or base.duration

@@ -55,7 +55,7 @@ from missions.scenario.loading import Scene, load_scene
 from missions.scenario.sections import ControlSection
 from missions.simulate.control_loop import DEFAULT_PERIOD, STATIC_TOL
 from missions.studies import work_precision
-from missions.studies.accuracy import BUDGET, Rung, rigid_fit
+from missions.studies.accuracy import BUDGET, Rung, quick_limits, rigid_fit
 
 #: Metrics of the control study (row key -> dataset variable name, unit).
 METRICS = {"final_shape_error": ("final_shape_error", "m"),
@@ -63,6 +63,9 @@ METRICS = {"final_shape_error": ("final_shape_error", "m"),
            "focal_spot_rms": ("control_focal_spot_rms", "m"),
            "focal_spot_error": ("control_focal_spot_error", "m"),
            "cycles_to_settle": ("control_cycles_to_settle", "1")}
+
+#: ``--quick``: the study covers at most this many control cycles.
+QUICK_CYCLES = 3
 
 #: Settling band β of :func:`cycles_to_settle`: the 2 % criterion (Ogata 2010).
 SETTLING_BAND = 0.02
@@ -199,13 +202,17 @@ def cycle_overrides(scene: Scene, duration: float) -> tuple[str, ...]:
 def run_control_study(name_or_path: str | Path, overrides: Iterable[str] = (),
                       duration: float | None = None, ladder: Iterable[ControlRung] | None = None,
                       reference: ControlRung | None = None, budget: float | None = None,
-                      on_rung: Callable[[dict[str, Any]], None] = lambda row: None
-                      ) -> list[dict[str, Any]]:
+                      on_rung: Callable[[dict[str, Any]], None] = lambda row: None,
+                      quick: bool = False) -> list[dict[str, Any]]:
     """Run the reference and the ladder; one row dict per run (reference first) with the
     label, settle mode, wall and simulated time, projected wall time, peak memory, note and
-    metrics.  ``duration`` (s) keeps the cycles within it (:func:`cycle_overrides`)."""
+    metrics.  ``duration`` (s) keeps the cycles within it (:func:`cycle_overrides`);
+    ``quick`` cuts the study to :data:`QUICK_CYCLES` cycles with the quick budget
+    (:func:`missions.studies.accuracy.quick_limits`)."""
     overrides = tuple(overrides)
     base = load_scene(name_or_path, overrides)
+    duration, budget = quick_limits(quick, duration, budget, base.duration,
+                                    QUICK_CYCLES * (_control(base).period or DEFAULT_PERIOD))
     if duration is not None:
         overrides += cycle_overrides(base, duration)
         base = load_scene(name_or_path, overrides)

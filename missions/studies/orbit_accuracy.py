@@ -36,12 +36,15 @@ import numpy as np
 from missions.scenario.loading import Scene, load_scene
 from missions.simulate.orbit_scene import default_coupling_step
 from missions.studies import thesis_beam, work_precision
-from missions.studies.accuracy import BUDGET, Rung
+from missions.studies.accuracy import BUDGET, Rung, quick_limits
 from structure.mechanics.mass import ACCURATE_MASS_MODEL, LumpedMass
 
 #: Metrics of the orbit study (dataset variable name -> unit).
 METRICS = {"com_position_error": "m", "attitude_error": "deg",
            "shadow_event_time_error": "s", "srp_impulse_error": "N s"}
+
+#: ``--quick``: the study covers at most this many of the scene's coupling steps.
+QUICK_COUPLING_STEPS = 5
 
 
 @dataclass(frozen=True)
@@ -200,12 +203,17 @@ def _trajectory(rung: OrbitRung, name_or_path: str | Path, overrides: Sequence[s
 def run_orbit_study(name_or_path: str | Path, overrides: Iterable[str] = (),
                     duration: float | None = None, ladder: Iterable[OrbitRung] | None = None,
                     reference: OrbitRung | None = None, budget: float | None = None,
-                    on_rung: Callable[[dict[str, Any]], None] = lambda row: None
-                    ) -> list[dict[str, Any]]:
+                    on_rung: Callable[[dict[str, Any]], None] = lambda row: None,
+                    quick: bool = False) -> list[dict[str, Any]]:
     """Run the reference and the ladder; one row dict per run (reference first) with the
     label, scheme, orbit integrator, wall and simulated time, projected wall time, note
-    and metrics."""
+    and metrics.  ``quick`` cuts the study to :data:`QUICK_COUPLING_STEPS` coupling steps
+    with the quick budget (:func:`missions.studies.accuracy.quick_limits`)."""
     overrides = tuple(overrides)
+    if quick:
+        full = load_scene(name_or_path, overrides)
+        duration, budget = quick_limits(True, duration, budget, full.duration,
+                                        QUICK_COUPLING_STEPS * default_coupling_step(full))
     if duration is not None:
         overrides += (f'scene.duration="{duration!r} s"',)
     base = load_scene(name_or_path, overrides)
