@@ -156,7 +156,9 @@ def test_bdf_with_sparse_jacobian_agrees_with_rk45_on_a_stiff_case(one_cell):
     # both at rtol 1e-8 on positions of 0.3 m: 3e-9 m local error, a few 1e-8 m global
     assert np.max(np.linalg.norm(x_bdf - x_rk, axis=-1)) < 5e-8
     _, _x_loose, loose = run_cell(one_cell, "solver.integrator=BDF", "solver.rtol=1e-4", *common)
-    assert loose.integrator.stats.steps < rk.integrator.stats.steps / 3
+    # (measured 137 against 384 steps since the damping acts on the elastic strain rate,
+    # docs/modelling.md#energy-balance; 112 against 422 when it resisted the inflation)
+    assert loose.integrator.stats.steps < rk.integrator.stats.steps / 2.5
     assert bdf.integrator.stats.factorizations > 0
 
 
@@ -182,8 +184,10 @@ def test_analytic_jacobian_matches_finite_differences_within_its_pattern(one_cel
     J = ig._jacobian(t, y).toarray()
     fd = finite_difference_jacobian(ig, t, y)
     scale = np.max(np.abs(fd))
-    # exact where the tangent is: no bending or torsion moments, at rest (FD error ~1e-7)
-    assert np.max(np.abs(J - fd)) < 1e-5 * scale
+    # exact where the tangent is: no bending or torsion moments, at rest (FD error ~1e-7);
+    # the D row is left out by design (jacobian_pattern): at rest D grows with β K ṡ², the
+    # damping on the elastic rate of the inflation (docs/modelling.md#energy-balance)
+    assert np.max(np.abs(J[:-1] - fd[:-1])) < 1e-5 * scale
     # a deformed, moving state: the pattern holds every dependence but the D row's
     # (left out by design, see jacobian_pattern)
     rng = np.random.default_rng(1)

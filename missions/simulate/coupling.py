@@ -62,6 +62,7 @@ from missions.simulate.orbit_record import OrbitSampler
 from missions.simulate.simulation import OnProgress, Recorder, StructureSimulation
 from orbit.errors import InvalidInput
 from orbit.propagator import PiecewiseLinearAcceleration
+from structure.solvers.integrator_output import Energies
 
 if TYPE_CHECKING:
     from missions.scenario.loading import Scene
@@ -305,10 +306,12 @@ class OrbitSimulation(StructureSimulation):
         self.coupling.on_actuated = self.integrator.restart
 
     def solver_settings(self) -> dict[str, Any]:
+        sun = self.coupling.sun
         return {**super().solver_settings(), "coupling_step_s": self.coupling.coupling_step,
                 "orbit_integrator": self.coupling.orbit.integrator,
                 "coupling": f"staggered, {self.coupling.scheme} COM force per interval",
-                "load_updates": self.coupling.load_updates}
+                "load_updates": self.coupling.load_updates,
+                **({} if sun is None else {"sun": orbit_scene.sun_description(sun)})}
 
     def run(self, recorder: Recorder, on_progress: OnProgress = lambda t: None) -> None:
         """The structure's run (:meth:`StructureSimulation.run`); then the located shadow
@@ -320,7 +323,7 @@ class OrbitSimulation(StructureSimulation):
                 recorder.add_static(name, array)
 
     def _record(self, recorder: Recorder, t: float, x: NDArray[np.float64], v: NDArray[np.float64],
-                energies: tuple[float, float, float], iterations: int) -> None:
+                energies: Energies, iterations: int) -> None:
         """:meth:`StructureSimulation._record`, the node velocities ``v`` (m/s) handed to the
         controllers' samples."""
         self.coupling.sample_velocity = v

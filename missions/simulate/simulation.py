@@ -17,7 +17,6 @@ from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
-import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
 from missions.scenario.limits import MAX_FIXED_STEPS, STEP_RESOLUTION
@@ -27,7 +26,10 @@ from structure.errors import IntegrationFailed
 from structure.geometry.lattice import SURFACES
 from structure.kinds import KINDS
 from structure.mechanics.model import State
+from structure.solvers.energy_account import balance_error
+from structure.solvers.factorization import solve_positive_definite
 from structure.solvers.generalized_alpha import AlphaSettings, GeneralizedAlpha
+from structure.solvers.integrator_output import Energies, Sample
 from structure.solvers.ode_reference import METHODS as REFERENCE_METHODS
 from structure.solvers.ode_reference import ReferenceIntegrator
 
@@ -169,6 +171,12 @@ def static_structure_variables(structure: Structure) -> Variables:
     }
 
 
+def sample_energies(sample: Sample) -> Energies:
+    """(T, U, D, W_ext, W_gas) (J) of an integrator's :class:`Sample`."""
+    return (sample.kinetic_energy, sample.strain_energy, sample.dissipated_energy,
+            sample.external_work, sample.gas_work)
+
+
 def rupture_variables(cells: CellArray) -> Variables:
     """The rupture events a :class:`structure.cells.array.CellArray` recorded, as dataset
     variables: ``rupture_count``, ``rupture_time`` (s) and ``rupture_cells`` (event × cell)."""
@@ -244,14 +252,28 @@ class StructureSimulation:
                 f"trajectory) at {len(times)} sample(s), the first at t = {times[0]:g} s; "
                 f"com_deviation and attitude_rsw_angles are NaN there"]
 
+    def _ledger(self) -> Energies:
+        """The integrator's energies now: (T, U, D, W_ext, W_gas) (J), the works NaN where the
+        integrator does not account them (the ``solve_ivp`` reference methods)."""
+        ig = self.integrator
+        if isinstance(ig, GeneralizedAlpha):
+            return ig.energy.ledger()
+        return ig.kinetic_energy, ig.strain_energy, ig.dissipated, math.nan, math.nan
+
     def _record(self, recorder: Recorder, t: float, x: NDArray[np.float64], v: NDArray[np.float64],
-                energies: tuple[float, float, float], iterations: int) -> None:
+                energies: Energies, iterations: int) -> None:
+        """Record the sample at ``t``; ``energies`` (T, U, D, W_ext, W_gas) (J) give the energy
+        variables and the balance error (docs/modelling.md#energy-balance)."""
         cells = self.structure.cells.cell_state(t)
+        ig = self.integrator
+        initial = ig.energy.initial if isinstance(ig, GeneralizedAlpha) else math.nan
         values = dict(node_position=x, node_velocity=v,
                       cell_gas_mass=cells.gas_mass, cell_volume=cells.volume,
                       cell_radius=cells.radius, cell_pressure=cells.pressure,
                       kinetic_energy=energies[0], strain_energy=energies[1],
-                      dissipated_energy=energies[2], newton_iterations=iterations,
+                      dissipated_energy=energies[2], external_work=energies[3],
+                      gas_work=energies[4], energy_balance_error=balance_error(energies, initial),
+                      newton_iterations=iterations,
                       wall_time=_time.perf_counter() - self._started)
         if self.environment is not None:
             values.update(self.environment.sample(t, x))
@@ -280,8 +302,7 @@ class StructureSimulation:
         if isinstance(ig, SteppedAlpha):
             ig.on_step = on_progress
         s0 = ig.state
-        self._record(recorder, 0.0, s0.x, s0.v[:, :3],
-                     (ig.kinetic_energy, ig.strain_energy, ig.dissipated), 0)
+        self._record(recorder, 0.0, s0.x, s0.v[:, :3], self._ledger(), 0)
         outputs = self.output_times()
         stops = set(outputs.tolist()) | {i.t for i in self.structure.impacts if i.t > 0}
         if self.environment is not None:
@@ -291,9 +312,8 @@ class StructureSimulation:
                 self.environment.begin_segment(ig.t, ig.state)
             samples = ig.advance(t_stop, outputs)
             for sample in samples:
-                self._record(recorder, sample.t, sample.x, sample.v,
-                             (sample.kinetic_energy, sample.strain_energy,
-                              sample.dissipated_energy), sample.newton_iterations)
+                self._record(recorder, sample.t, sample.x, sample.v, sample_energies(sample),
+                             sample.newton_iterations)
             if t_stop == outputs[-1] and self._last_recorded < t_stop:
                 self._record_stop(recorder, t_stop)
             if self.environment is not None:
@@ -315,8 +335,7 @@ class StructureSimulation:
         ig = self.integrator
         if abs(ig.t - t_stop) > STOP_TOLERANCE * max(1.0, abs(t_stop)):
             raise IntegrationFailed(ig.t, f"stopped before the output time {t_stop:g} s")
-        self._record(recorder, t_stop, ig.state.x, ig.state.v[:, :3],
-                     (ig.kinetic_energy, ig.strain_energy, ig.dissipated),
+        self._record(recorder, t_stop, ig.state.x, ig.state.v[:, :3], self._ledger(),
                      getattr(ig, "last_iterations", 0))
 
     def apply_impulse(self, impact: Impact) -> None:
@@ -327,6 +346,6 @@ class StructureSimulation:
         free = model.free
         M = model.mass_matrix(self.integrator.t, self.integrator.state)   # M(q) now
         dv = np.zeros_like(J)
-        dv[free] = spla.spsolve(M[free][:, free].tocsc(), J[free])
+        dv[free] = solve_positive_definite(model.pattern, free, M, J[free])
         self.integrator.state.v += dv.reshape(-1, 6)
         self.integrator.restart()

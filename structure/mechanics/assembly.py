@@ -3,9 +3,17 @@
 The CSR structure of the global matrix is built once from the element DOF map;
 afterwards assembling is one scatter-add of the element matrices into the CSR data
 array (:func:`scatter_add`; structure untouched).
+
+Where every element's DOF are whole nodes' blocks (``NODE_DOF`` consecutive DOF from
+``NODE_DOF × node``, the beam frame) and every node is in an element, the structure is
+built from the node pairs (:func:`node_blocks`): a sort of ``e m²`` node-pair keys (``m``
+nodes per element) instead of ``e k²`` DOF-pair keys (``k = NODE_DOF m``), 36 times fewer,
+expanded to the same CSR structure and scatter positions (docs/performance.md).
 """
 
 from __future__ import annotations
+
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
@@ -14,15 +22,42 @@ from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
+#: Positions in the data array: 32-bit where they fit (half the memory of the scatter map).
+IndexArray = NDArray[np.integer[Any]]
+#: DOF per node of the frame (three translations, three rotations): the block of :func:`node_blocks`.
+NODE_DOF = 6
 
 
 @njit(cache=True)
-def scatter_add(index: IntArray, weights: FloatArray, out: FloatArray) -> None:
+def scatter_add(index: IndexArray, weights: FloatArray, out: FloatArray) -> None:
     """``out[index[i]] += weights[i]`` for every ``i``, in order: the sums of the weighted
     ``np.bincount`` it replaces, to the last bit, in one pass (``bincount`` first scans
     the index array for its largest entry; see docs/performance.md)."""
     for i in range(index.shape[0]):
         out[index[i]] += weights[i]
+
+
+def _index_dtype(size: int) -> type[np.integer[Any]]:
+    """The integer type of positions in an array of ``size`` entries: 32-bit where they fit."""
+    return np.int32 if size <= np.iinfo(np.int32).max else np.int64
+
+
+def node_blocks(element_dofs: IntArray, n_dof: int) -> IntArray | None:
+    """The nodes (e, k / NODE_DOF) of elements whose DOF ``element_dofs`` (e, k) are whole
+    nodes' blocks ``NODE_DOF × node + (0, …, NODE_DOF − 1)``, where every node of the
+    ``n_dof`` unknowns is in an element; None otherwise."""
+    e, k = element_dofs.shape
+    b = NODE_DOF
+    if e == 0 or k % b or n_dof % b:
+        return None
+    blocks = element_dofs.reshape(e, k // b, b)
+    nodes = blocks[:, :, 0] // b
+    if not np.array_equal(blocks, b * nodes[:, :, None] + np.arange(b)):
+        return None
+    if np.unique(nodes).size != n_dof // b:
+        return None
+    result: IntArray = nodes
+    return result
 
 
 class SparsePattern:
@@ -32,6 +67,16 @@ class SparsePattern:
         self.element_dofs = np.asarray(element_dofs, dtype=np.int64)
         self._element_dofs_flat = self.element_dofs.ravel()
         self.n_dof = int(n_dof)
+        self._diagonal_indptr = np.arange(self.n_dof + 1)
+        nodes = node_blocks(self.element_dofs, self.n_dof)
+        keys = self._from_dof_pairs() if nodes is None else self._from_node_pairs(nodes)
+        self.nnz = keys.size
+        self.indices = (keys % self.n_dof).astype(np.int32)
+        self.indptr = np.searchsorted(keys // self.n_dof, self._diagonal_indptr).astype(np.int32)
+
+    def _from_dof_pairs(self) -> IntArray:
+        """The sorted keys ``row n + col`` of the entries (returned), and the scatter positions
+        of the element entries and of the diagonal, from the DOF pairs of every element."""
         _e, k = self.element_dofs.shape
         rows = np.repeat(self.element_dofs, k, axis=1).ravel()
         cols = np.tile(self.element_dofs, (1, k)).ravel()
@@ -39,14 +84,37 @@ class SparsePattern:
         diag = np.arange(self.n_dof)
         keys = np.concatenate([rows * self.n_dof + cols, diag * self.n_dof + diag])
         unique, inverse = np.unique(keys, return_inverse=True)
+        inverse = inverse.astype(_index_dtype(unique.size))
         self._scatter = inverse[: rows.size]
         self._diag_pos = inverse[rows.size:]
-        self._diagonal_indptr = np.arange(self.n_dof + 1)
-        self.nnz = unique.size
-        self._keys = unique
-        self.indices = (unique % self.n_dof).astype(np.int32)
-        row_of = unique // self.n_dof
-        self.indptr = np.searchsorted(row_of, np.arange(self.n_dof + 1)).astype(np.int32)
+        result: IntArray = unique
+        return result
+
+    def _from_node_pairs(self, nodes: IntArray) -> IntArray:
+        """:meth:`_from_dof_pairs` from the node pairs of the elements' ``nodes`` (e, m): the
+        CSR row ``b I + i`` (``b = NODE_DOF``) holds the blocks ``J`` of the node row ``I``
+        in order, ``b`` columns each, so the entry ``(i, j)`` of the ``q``-th block of row
+        ``I`` sits at ``b² start_I + i b count_I + b q + j``."""
+        b, n_nodes = NODE_DOF, self.n_dof // NODE_DOF
+        e, m = nodes.shape
+        pairs, inverse = np.unique((nodes[:, :, None] * n_nodes + nodes[:, None, :]).ravel(),
+                                   return_inverse=True)
+        block_row, block_col = pairs // n_nodes, pairs % n_nodes
+        start = np.searchsorted(block_row, np.arange(n_nodes + 1))
+        count = np.diff(start)[block_row]
+        q = np.arange(pairs.size) - start[block_row]
+        i = np.arange(b)
+        position = (b * b * start[block_row, None, None] + i[None, :, None] * b * count[:, None, None]
+                    + b * q[:, None, None] + i[None, None, :])           # (pairs, i, j)
+        position = position.astype(_index_dtype(position.size))
+        keys = np.empty(pairs.size * b * b, dtype=np.int64)
+        keys[position] = ((b * block_row[:, None, None] + i[None, :, None]) * self.n_dof
+                          + b * block_col[:, None, None] + i[None, None, :])
+        # element entry (row slot α, DOF i; column slot γ, DOF j) -> position of its block's (i, j)
+        self._scatter = position[inverse.reshape(e, m, m)].transpose(0, 1, 3, 2, 4).ravel()
+        diagonal = np.searchsorted(pairs, np.arange(n_nodes) * (n_nodes + 1))
+        self._diag_pos = position[diagonal][:, i, i].ravel()
+        return keys
 
     def assemble_matrix(self, element_matrices: FloatArray,
                         diagonal: FloatArray | None = None) -> sp.csr_matrix:
@@ -78,7 +146,10 @@ class SparsePattern:
             return data
         coo = A.tocoo()
         keys = coo.row.astype(np.int64) * self.n_dof + coo.col
-        pos = np.searchsorted(self._keys, keys)
-        if np.any(pos >= self.nnz) or np.any(self._keys[np.minimum(pos, self.nnz - 1)] != keys):
+        # the pattern's sorted keys ``row n + col``, rebuilt here (not kept: 8 bytes an entry)
+        ours = np.repeat(np.arange(self.n_dof, dtype=np.int64), np.diff(self.indptr)) * self.n_dof \
+            + self.indices
+        pos = np.searchsorted(ours, keys)
+        if np.any(pos >= self.nnz) or np.any(ours[np.minimum(pos, self.nnz - 1)] != keys):
             raise ValueError("matrix entries outside the sparsity pattern")
         return np.asarray(np.bincount(pos, weights=coo.data, minlength=self.nnz), dtype=np.float64)

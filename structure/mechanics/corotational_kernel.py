@@ -10,7 +10,9 @@ EI_y/L0, EI_z/L0``, :data:`structure.mechanics.beams.RIGIDITIES`) and summed ``E
 - corotated frame ``Rr = [r1 r2 r3]``, ``r1`` the chord, ``r3 ∝ r1 × (q1 + q2)/2``;
 - local rotations ``θ_i = log(Rrᵀ R_i R0)``; deformation ``d = (l, θ_a, θ_b)``;
 - local force ``f_l = K_l d − EA e_1`` (the axial force ``Σ EA/L0 (l − L0)``);
-- damping ``β K_l B v`` on the deformation rate ``B v`` and its power;
+- damping ``β K_l (B v − ṡ e_1)`` on the elastic deformation rate: the chord rate less the
+  edge's rest-length rate ``ṡ`` (the gas's own shape change is not resisted,
+  docs/modelling.md#energy-balance) and its power;
 - global force ``Bᵀ (f_l + f_d)``.
 
 The loops divide as NumPy does (``error_model="numpy"``): a degenerate Newton trial (a
@@ -180,11 +182,15 @@ def local_velocity(Rr: FloatArray, v: FloatArray, a: int, b: int, pv: FloatArray
 
 @njit(cache=True, error_model="numpy")
 def edge_forces(x: FloatArray, R: FloatArray, v: FloatArray, edge_nodes: IntArray, frame0: FloatArray,
-                rigidities: FloatArray, ea: FloatArray, beta: float, force: FloatArray, d_out: FloatArray,
-                f_out: FloatArray) -> float:
-    """Per-edge global forces ``Bᵀ (f_l + β K_l B v)`` into ``force`` (e, 12); deformations
-    ``d`` into ``d_out`` (e, 7) and elastic local forces ``f_l`` into ``f_out`` (e, 7).
-    Returns the stiffness-damping power ``Σ β (B v)ᵀ K_l (B v)`` (W).
+                rigidities: FloatArray, ea: FloatArray, beta: float, rest_rate: FloatArray,
+                force: FloatArray, d_out: FloatArray, f_out: FloatArray, rate_out: FloatArray,
+                damp_out: FloatArray) -> float:
+    """Per-edge global forces ``Bᵀ (f_l + f_d)`` into ``force`` (e, 12), ``f_d = β K_l ė`` on
+    the elastic deformation rate ``ė = B v − ṡ e_1`` (``rest_rate`` ``ṡ`` (e,), m/s: each
+    edge's rest-length rate); deformations ``d`` into ``d_out`` (e, 7) and elastic local
+    forces ``f_l`` into ``f_out`` (e, 7); with ``beta`` the elastic rates ``ė`` into ``rate_out``
+    and the damping forces ``f_d`` into ``damp_out`` (e, 7).  Returns the stiffness-damping
+    power ``Σ β ėᵀ K_l ė`` (W, dissipated).
 
     ``B̄`` is applied in factored form, not built: with ``g = Gᵀ p̄`` the products are
     ``B̄ p̄ = (p̄_u,b − p̄_u,a, Ts⁻¹(θ_a) (p̄_θ,a − g), Ts⁻¹(θ_b) (p̄_θ,b − g))`` and, with
@@ -214,7 +220,7 @@ def edge_forces(x: FloatArray, R: FloatArray, v: FloatArray, edge_nodes: IntArra
                 for j in range(12):
                     s += GT[i, j] * pv[j]
                 g[i] = s
-            rate[0] = pv[6] - pv[0]
+            rate[0] = pv[6] - pv[0] - rest_rate[e]
             for i in range(3):
                 rate[1 + i] = (Ta[i, 0] * (pv[3] - g[0]) + Ta[i, 1] * (pv[4] - g[1])
                                + Ta[i, 2] * (pv[5] - g[2]))
@@ -225,6 +231,8 @@ def edge_forces(x: FloatArray, R: FloatArray, v: FloatArray, edge_nodes: IntArra
                 s = k_rate[i] * beta
                 power += rate[i] * s
                 f[i] += s
+                rate_out[e, i] = rate[i]
+                damp_out[e, i] = s
         for i in range(3):
             ua = Ta[0, i] * f[1] + Ta[1, i] * f[2] + Ta[2, i] * f[3]
             ub = Tb[0, i] * f[4] + Tb[1, i] * f[5] + Tb[2, i] * f[6]

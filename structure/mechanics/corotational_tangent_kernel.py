@@ -200,7 +200,8 @@ def _add_geometric_tangent(f: FloatArray, d: FloatArray, Ta: FloatArray, Tb: Flo
 @njit(cache=True, error_model="numpy")
 def edge_tangents(x: FloatArray, R: FloatArray, v: FloatArray, edge_nodes: IntArray, frame0: FloatArray,
                   rigidities: FloatArray, ea: FloatArray, beta: float, damping: FloatArray,
-                  stiffness: FloatArray, consistent: bool, damping_weight: float = 0.0) -> None:
+                  stiffness: FloatArray, consistent: bool, damping_weight: float = 0.0,
+                  rest_rate: FloatArray | None = None) -> None:
     """Per-edge tangents (global components), no (e, 12, 12) temporaries (the element matrices
     are 105 MB each at 100×100×2):
 
@@ -212,7 +213,9 @@ def edge_tangents(x: FloatArray, R: FloatArray, v: FloatArray, edge_nodes: IntAr
       (:func:`_add_geometric_tangent`); otherwise the axial term ``N/l (I − r1 r1ᵀ)`` of
       ``f_l`` on the translations plus the consistent term of ``f_d`` alone.
 
-    ``f_d = β K_l B v`` is the damping force on the edge velocities ``v`` (n, 6): its
+    ``f_d = β K_l (B v − ṡ e_1)`` is the damping force on the edge velocities ``v`` (n, 6),
+    less each edge's rest-length rate ``rest_rate`` ``ṡ`` (e,; m/s; ``None``: 0) as in
+    :func:`structure.mechanics.corotational_kernel.edge_forces`: its
     geometric stiffness at fixed ``v`` is as large as the elastic one where the structure
     moves fast (docs/modelling.md, "The damping term of the tangent")."""
     Rr, Ta, Tb, GT, d, work, vec, q_local = edge_geometry_scratch()
@@ -275,6 +278,8 @@ def edge_tangents(x: FloatArray, R: FloatArray, v: FloatArray, edge_nodes: IntAr
                 for j in range(12):
                     s += B[i, j] * pv[j]
                 rate[i] = s
+            if rest_rate is not None:
+                rate[0] -= rest_rate[e]
             deformational_product(rigidities[e], rate, k_rate)
             for i in range(7):
                 f[i] += beta * k_rate[i]

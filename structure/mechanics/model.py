@@ -4,11 +4,14 @@ supports and loads, evaluated as residual and tangent for the solvers.
 Equation of motion (docs/modelling.md#equations-of-motion-and-solvers, thesis Eq. 3-4 in
 nonlinear form)::
 
-    M(q) a + g(q, v) + alpha M(q) v + f_int(x, R; L0) + beta Bᵀ K_l B v = f_ext(t, x, v)
+    M(q) a + g(q, v) + alpha M(q) v + f_int(x, R; L0) + beta Bᵀ K_l (B v - ṡ e_1) = f_ext(t, x, v)
 
 with ``g`` the velocity-dependent inertia of a configuration-dependent mass
 (:mod:`structure.mechanics.mass`; zero for the constant mass models), ``x`` node positions
-and ``R`` nodal rotations in the structure frame.
+and ``R`` nodal rotations in the structure frame.  The stiffness damping acts on the elastic
+deformation rate: the chord rate ``l̇`` less the edge's rest-length rate ``ṡ`` (the
+stiffness-weighted mean ``Σ k_i L̇0_i / Σ k_i``, ``k_i = E_i A_i / L0_i``, of its elements), so
+that it does not resist the shape change the gas drives (docs/modelling.md#energy-balance).
 """
 
 from __future__ import annotations
@@ -32,6 +35,7 @@ from .formulations import DEFAULT_FORMULATION, FORMULATIONS, GEOMETRIC_TANGENTS,
 from .kernels import DEFAULT_KERNEL, KERNELS, Kernel
 from .mass import DEFAULT_MASS_MODEL, MASS_MODELS
 from .mass_kernel import half_masses_at_end_nodes
+from .rest_length_rate import EdgeRestRates
 
 FloatArray = NDArray[np.float64]
 #: A load is ``load(t, x, v) -> (n, 6)`` nodal forces (N) and moments (N m), global axes.
@@ -63,8 +67,10 @@ class State:
 class Evaluation:
     """Internal force (elastic + stiffness damping), optional tangents, energies.
 
-    ``strain_energy`` (J); ``damping_power`` ``beta (Bv)ᵀ K_l (Bv)`` (W) dissipated by
-    the stiffness-proportional damping.
+    ``strain_energy`` (J); ``damping_power`` ``beta ėᵀ K_l ė`` (W) dissipated by the stiffness
+    damping on the elastic rate ``ė = B v - ṡ e_1``; with damping, per edge ``elastic_rate``
+    ``ė`` (E, 7), the local ``damping_force`` (E, 7) and ``rest_rate`` ``ṡ`` (E,; ``None``
+    where none changes) for the energy account (docs/modelling.md#energy-balance).
     """
 
     f_int: FloatArray
@@ -72,6 +78,9 @@ class Evaluation:
     C_beta: sp.csr_matrix | None
     strain_energy: float
     damping_power: float
+    elastic_rate: FloatArray | None = None
+    damping_force: FloatArray | None = None
+    rest_rate: FloatArray | None = None
 
 
 class StructuralModel:
@@ -89,8 +98,9 @@ class StructuralModel:
         (diagonal, isotropic nodal inertia) or ``"consistent"`` (thesis Eq. 3-23 in
         the initial element axes).
     damping_alpha : mass-proportional Rayleigh coefficient (1/s).
-    damping_beta : stiffness-proportional coefficient (s), applied to the
-        deformation rate ``B v`` so rigid motions are undamped.
+    damping_beta : stiffness-proportional coefficient (s), applied to the elastic
+        deformation rate ``B v - ṡ e_1`` so rigid motions and the rest-length change are
+        undamped.
     held_nodes : node ids whose 6 DOF are fixed.
     loads : sequence of :data:`Load` callables.
     kernel : a :class:`~structure.mechanics.kernels.Kernel` or its name in
@@ -151,6 +161,7 @@ class StructuralModel:
         self._mass = kernel.mass_models[mass](self)
         self._mass_cache: tuple[SectionProperties, FloatArray, sp.csr_matrix] | None = None
         self._stiffness_cache: tuple[SectionProperties, EdgeStiffness] | None = None
+        self._rest_rates = EdgeRestRates()
         held = np.asarray(held_nodes, dtype=np.int64)
         fixed = np.zeros(frame.n_dof, dtype=bool)
         if held.size:
@@ -243,7 +254,8 @@ class StructuralModel:
         return self._kinematics(state)
 
     def evaluate(self, t: float, state: State, tangent: bool = False,
-                 geometric: str = "consistent", damping_weight: float | None = None) -> Evaluation:
+                 geometric: str = "consistent", damping_weight: float | None = None,
+                 rate_side: int = -1) -> Evaluation:
         """Internal force ``f_int + beta Bᵀ K_l B v`` (N, N m; n*6) and, if asked,
         the stiffness tangent and the stiffness-damping matrix ``beta Bᵀ K_l B``.
 
@@ -255,6 +267,9 @@ class StructuralModel:
         edge and assembled once, and ``C_beta`` is ``None`` (the Newton matrix's stiffness
         and damping parts, ``w = γ'``: one (edges, 12, 12) array and one assembly fewer).
 
+        ``rate_side``: the rest-length rates from the left (−1, a step ending at ``t``) or the
+        right (+1, one starting there; :mod:`structure.mechanics.rest_length_rate`).
+
         Per edge, ``f_l = K d - (Σ EA) e_axial`` with ``K = Σ K_l`` over the edge's
         elements: the axial force ``Σ EA/L0 (l - L0)`` of parallel elements.
 
@@ -265,26 +280,31 @@ class StructuralModel:
         """
         if geometric not in GEOMETRIC_TANGENTS:
             raise InvalidInput(f"geometric {geometric!r} is not one of {', '.join(GEOMETRIC_TANGENTS)}")
+        rest_rate = None if self.beta == 0.0 else self._rest_rates.at(
+            self.sections, t, lambda q: self._edge_stiffness(q)[0], self._sum_over_edges, rate_side)
         p = self.sections(t)
         kl_e00, kl, ea = self._edge_stiffness(p)
         fused = damping_weight is not None and self.beta != 0.0
         internal_forces = self._evaluate_compiled if self._forces_compiled else self._evaluate_vectorised
         return internal_forces(p, state, tangent, geometric, kl_e00, kl, ea,
-                               damping_weight if fused else None)
+                               damping_weight if fused else None, rest_rate)
 
     def _evaluate_vectorised(self, p: SectionProperties, state: State, tangent: bool, geometric: str,
                              kl_e00: FloatArray, kl: FloatArray, ea: FloatArray,
-                             damping_weight: float | None) -> Evaluation:
+                             damping_weight: float | None, rest_rate: FloatArray | None) -> Evaluation:
         """:meth:`evaluate` through the formulation's vectorised element kinematics;
-        ``damping_weight``: ``None``, or the weight of the damping matrix summed into ``K``."""
+        ``damping_weight``: ``None``, or the weight of the damping matrix summed into ``K``;
+        ``rest_rate``: each edge's rest-length rate (m/s) or ``None`` (none changes)."""
         kin = self.kinematics(state)
         f_local = np.matmul(kl, kin.d[:, :, None])[:, :, 0]
         f_local[:, 0] -= ea
         total = f_local
         power = 0.0
-        f_damp: FloatArray | None = None
+        f_damp = rate = None
         if self.beta:
             rate = kin.apply_B(state.v.ravel()[self._edge_dofs])
+            if rest_rate is not None:
+                rate[:, 0] -= rest_rate
             f_damp = self.beta * np.matmul(kl, rate[:, :, None])[:, :, 0]
             total = f_local + f_damp
             power = float(np.einsum("ei,ei->", rate, f_damp))
@@ -301,21 +321,26 @@ class StructuralModel:
             if Kg is not None:
                 Km = Km + Kg
             K = self.pattern.assemble_matrix(Km)
-        return Evaluation(f, K, C, self._strain_energy(p, kin.d, f_local, kl_e00), power)
+        return Evaluation(f, K, C, self._strain_energy(p, kin.d, f_local, kl_e00), power,
+                          rate, f_damp, rest_rate)
 
     def _evaluate_compiled(self, p: SectionProperties, state: State, tangent: bool, geometric: str,
                            kl_e00: FloatArray, kl: FloatArray, ea: FloatArray,
-                           damping_weight: float | None) -> Evaluation:
+                           damping_weight: float | None, rest_rate: FloatArray | None) -> Evaluation:
         """:meth:`evaluate` through the compiled per-edge loops
         (:mod:`structure.mechanics.corotational_kernel`,
         :mod:`structure.mechanics.corotational_tangent_kernel`); ``damping_weight``: ``None``,
-        or the weight of the damping matrix summed into ``K``."""
+        or the weight of the damping matrix summed into ``K``; ``rest_rate`` as
+        :meth:`_evaluate_vectorised`."""
         n_edges = len(self._edge_nodes)
         force = np.empty((n_edges, 12))
         d = np.empty((n_edges, 7))
         f_local = np.empty((n_edges, 7))
+        rates = np.zeros(n_edges) if rest_rate is None else rest_rate
+        damped = (n_edges if self.beta else 0, 7)
+        rate, f_damp = np.empty(damped), np.empty(damped)
         power = edge_forces(state.x, state.rot, state.v, self._edge_nodes, self._edge_frame0, kl, ea,
-                            self.beta, force, d, f_local)
+                            self.beta, rates, force, d, f_local, rate, f_damp)
         f = self.pattern.assemble_vector(force)
         K = C = None
         if tangent:
@@ -324,11 +349,12 @@ class StructuralModel:
             damping = np.empty((n_edges if separate else 0, 12, 12))
             edge_tangents(state.x, state.rot, state.v, self._edge_nodes, self._edge_frame0, kl, ea,
                           self.beta, damping, stiffness, geometric == "consistent",
-                          0.0 if damping_weight is None else damping_weight)
+                          0.0 if damping_weight is None else damping_weight, rest_rate)
             C = self.pattern.assemble_matrix(damping) if separate else None
             del damping
             K = self.pattern.assemble_matrix(stiffness)
-        return Evaluation(f, K, C, self._strain_energy(p, d, f_local, kl_e00), float(power))
+        return Evaluation(f, K, C, self._strain_energy(p, d, f_local, kl_e00), float(power),
+                          *((rate, f_damp, rest_rate) if self.beta else (None, None, None)))
 
     def _edge_stiffness(self, p: SectionProperties) -> EdgeStiffness:
         """``(k_00 per element, K_l per edge, Σ EA per edge)``, cached per sections object:

@@ -30,16 +30,18 @@ class FreePattern:
 
     def __init__(self, pattern: SparsePattern, free: NDArray[np.int64]) -> None:
         n = pattern.n_dof
+        # positions in the pattern's data, 32-bit where they fit (half the memory)
+        position = np.int32 if pattern.nnz < np.iinfo(np.int32).max else np.int64
         index = sp.csr_matrix((np.arange(1, pattern.nnz + 1, dtype=float), pattern.indices,
                                pattern.indptr), shape=(n, n))
         block = sp.triu(index[free][:, free], format="csr")
         block.sort_indices()
-        self.take = block.data.astype(np.int64) - 1
+        self.take = block.data.astype(position) - 1
         self.indptr, self.indices = block.indptr, block.indices
         self.shape = block.shape
         mirrored = (block + sp.triu(block, k=1, format="csr").T).tocsc()
         mirrored.sort_indices()
-        self.mirrored_take = mirrored.data.astype(np.int64) - 1
+        self.mirrored_take = mirrored.data.astype(position) - 1
         self.mirrored_indptr, self.mirrored_indices = mirrored.indptr, mirrored.indices
 
     def matrix(self, data: NDArray[np.float64]) -> sp.csr_matrix:

@@ -28,13 +28,26 @@ Newton stops on the size of its corrections, so the converged step is the same t
 factor's relative error (about ``κ₂(S) 2⁻²⁴``; Higham 2002, §10.1) times the last
 correction.  Below the threshold the factorisation is not what a step costs, and double
 keeps every scene's results those of a double factor (docs/performance.md).
+
+Every other sparse solve of ``structure`` and ``missions`` goes through this module too
+(a test scans the sources, tests/test_factorization_route.py):
+
+- a symmetric positive-definite matrix on the pattern, the mass matrix (the initial
+  accelerations, a velocity jump): :meth:`NewtonFactorization.solve_positive_definite`,
+  in the Newton matrix's own factorisation, refined in double precision, or
+  :func:`solve_positive_definite` with a factorisation of its own;
+- matrices off the pattern (the static tangent, its saddle-point system, the block
+  elimination of the ODE reference, shift-invert Lanczos): :func:`sparse_lu`, SciPy's
+  SuperLU with the options of :data:`SUPERLU_OPTIONS`; :func:`shift_invert`;
+  :func:`jacobi_cg`, conjugate gradients for a well-conditioned matrix.
 """
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
+import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
@@ -42,6 +55,42 @@ from ..errors import InvalidInput
 from ..mechanics.assembly import SparsePattern
 from .factor_interface import FACTOR_PRECISIONS, FreePattern, Precision, SparseFactorization
 from .pardiso import PardisoFactorization
+
+#: SuperLU's options (``scipy.sparse.linalg.splu`` keywords) by the structure of a matrix:
+#: ``general`` its defaults (COLAMD ordering, partial pivoting); ``diagonal`` pivots on the
+#: diagonal, minimum-degree ordering of ``A + Aᵀ`` (a diagonally dominant matrix);
+#: ``symmetric`` that in SuperLU's symmetric mode (a positive-definite matrix).
+SUPERLU_OPTIONS: dict[str, dict[str, Any]] = {
+    "general": {},
+    "diagonal": dict(permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0),
+    "symmetric": dict(permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0,
+                      options=dict(SymmetricMode=True)),
+}
+
+
+def sparse_lu(A: sp.spmatrix, structure: str = "general") -> spla.SuperLU:
+    """SuperLU of the square sparse ``A`` with the options of ``structure`` (a key of
+    :data:`SUPERLU_OPTIONS`); ``.solve(b)`` solves with it."""
+    return spla.splu(sp.csc_matrix(A), **SUPERLU_OPTIONS[structure])
+
+
+def shift_invert(A: sp.spmatrix, M: sp.spmatrix, sigma: float) -> spla.LinearOperator:
+    """``(A - σ M)⁻¹`` as an operator, by SuperLU (the ``OPinv`` of shift-invert Lanczos,
+    ``scipy.sparse.linalg.eigsh``; the factorisation it makes itself without one)."""
+    shifted = A - sigma * M
+    lu = sparse_lu(shifted)
+    return spla.LinearOperator(shifted.shape, matvec=lu.solve, dtype=shifted.dtype)
+
+
+def jacobi_cg(A: sp.spmatrix, b: NDArray[np.float64], rtol: float) -> NDArray[np.float64]:
+    """``A⁻¹ b`` of a well-conditioned symmetric positive-definite ``A`` by conjugate
+    gradients preconditioned by its diagonal, to the relative residual ``rtol``; SuperLU
+    where CG does not converge."""
+    x, info = spla.cg(A, b, rtol=rtol, atol=0.0, M=sp.diags(1.0 / A.diagonal()))
+    if info:
+        x = sparse_lu(A).solve(b)
+    result: NDArray[np.float64] = x
+    return result
 
 
 class SuperLUFactorization(SparseFactorization):
@@ -56,8 +105,7 @@ class SuperLUFactorization(SparseFactorization):
 
     def factorize(self, data: NDArray[np.float64]) -> None:
         self._lu = None                   # no earlier factor stays if splu raises
-        self._lu = spla.splu(self.free.symmetric_matrix(data), permc_spec="MMD_AT_PLUS_A",
-                             diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+        self._lu = sparse_lu(self.free.symmetric_matrix(data), "symmetric")
 
     def solve(self, b: NDArray[np.float64]) -> NDArray[np.float64]:
         assert self._lu is not None, "solve() needs a factorisation"
@@ -80,6 +128,8 @@ DEFAULT_PRECISION = AUTO
 SINGLE_PRECISION_MIN_DOF = 20_000
 #: Free DOF from which ``auto`` takes PARDISO.
 PARDISO_MIN_DOF = 1_000
+#: Iterative refinement steps at most of :meth:`NewtonFactorization.solve_positive_definite`.
+MAX_REFINEMENTS = 8
 
 
 def _chosen_solver(solver: str, n_free: int) -> type[SparseFactorization]:
@@ -126,6 +176,7 @@ class NewtonFactorization:
         factorization = _chosen_solver(solver, len(free))
         self.solver = factorization.name
         self.precision = _chosen_precision(precision, factorization, len(free))
+        self.pattern, self.free = pattern, free
         self.factor = factorization(FreePattern(pattern, free), FACTOR_PRECISIONS[self.precision])
 
     @property
@@ -146,3 +197,51 @@ class NewtonFactorization:
     def solve(self, b: NDArray[np.float64]) -> NDArray[np.float64]:
         """``S⁻¹ b`` with the last factorisation."""
         return self.factor.solve(b)
+
+    def solve_positive_definite(self, A: sp.spmatrix, b: NDArray[np.float64]) -> NDArray[np.float64]:
+        """``A⁻¹ b`` on the free DOF of a symmetric positive-definite ``A`` in the pattern
+        (the mass matrix), to round-off in double precision.
+
+        A diagonal ``A`` (a lumped mass) divides.  Otherwise ``A`` is factorised in place
+        of the last factorisation (its symbolic analysis reused: the next matrix must be
+        factorised anew) and the solution is refined iteratively, residuals in double
+        precision, until a correction stops shrinking by half (Higham 2002, §12.1): from a
+        factor of relative error ``ε_f`` each correction shrinks by about ``κ(A) ε_f``
+        (the mass matrix: ``κ`` about 10³, 3 after scaling by its diagonal).  Where the
+        last correction is not at round-off (``κ(A) ε_f`` near 1) it is solved again
+        with a factor in double precision (:func:`solve_positive_definite`).
+        """
+        if _is_diagonal(A):
+            x: NDArray[np.float64] = b / A.diagonal()[self.free]
+            return x
+        data = self.pattern.values(A)
+        block = self.factor.free.symmetric_matrix(data)
+        self.factor.factorize(data)
+        x = self.solve(b)
+        previous = np.inf
+        for _ in range(MAX_REFINEMENTS):
+            dx = self.solve(b - block @ x)
+            x = x + dx
+            size = float(np.abs(dx).max())
+            if size > 0.5 * previous or size <= np.finfo(float).eps * np.abs(x).max():
+                break
+            previous = size
+        if size > np.sqrt(np.finfo(float).eps) * np.abs(x).max() and self.precision != "double":
+            return solve_positive_definite(self.pattern, self.free, A, b, self.solver)
+        return x
+
+
+def _is_diagonal(A: sp.spmatrix) -> bool:
+    """Whether the sparse ``A`` stores its diagonal only."""
+    if A.nnz > A.shape[0]:
+        return False
+    coo = sp.coo_matrix(A)
+    return bool(np.array_equal(coo.row, coo.col))
+
+
+def solve_positive_definite(pattern: SparsePattern, free: NDArray[np.int64], A: sp.spmatrix,
+                            b: NDArray[np.float64], solver: str = DEFAULT_SOLVER) -> NDArray[np.float64]:
+    """``A⁻¹ b`` on the ``free`` DOF of a symmetric positive-definite ``A`` in ``pattern``
+    (the mass matrix: a velocity jump), with a double-precision factorisation of ``solver``
+    of its own (:meth:`NewtonFactorization.solve_positive_definite`)."""
+    return NewtonFactorization(pattern, free, solver, "double").solve_positive_definite(A, b)

@@ -20,7 +20,8 @@ systems).
   :mod:`structure.solvers.newton_matrix` (factorised by :mod:`structure.solvers.factorization`);
 - the step size: :mod:`structure.solvers.step_size` (local error estimate
   ``|beta - 1/6| h² |a_{n+1} - a_n|`` (m), limits, breakpoints);
-- the energies: :mod:`structure.solvers.energy_account`; the samples between steps:
+- the energies and works: :mod:`structure.solvers.energy_account`, booked by
+  :mod:`structure.solvers.energy_meter`; the samples between steps:
   :mod:`structure.solvers.integrator_output`.
 """
 
@@ -35,8 +36,10 @@ from numpy.typing import NDArray
 
 from ..errors import IntegrationFailed, InvalidInput
 from ..mechanics.model import State, StructuralModel
+from ..mechanics.rest_length_rate import rate_jumps
 from .alpha_coefficients import AlphaCoefficients
 from .energy_account import EnergyAccount
+from .energy_meter import EnergyMeter
 from .equation_of_motion import EquationOfMotion
 from .factorization import DEFAULT_PRECISION, DEFAULT_SOLVER, PRECISIONS, SOLVERS
 from .integrator_output import Sample, SolverStats, hermite_sample
@@ -123,6 +126,7 @@ class GeneralizedAlpha:
         self.newton = NewtonIteration(model, self.settings, self.coefficients, self.equation,
                                       self.matrix, self.stats)
         self.energy = EnergyAccount()
+        self.meter = EnergyMeter(model, self.equation, self.energy)
         self.last_iterations = 0
         self.acc: NDArray[np.float64] = np.zeros(0)     # true acceleration ä_n (restart)
         self.a: NDArray[np.float64] = np.zeros(0)       # algorithmic acceleration a_n
@@ -150,12 +154,13 @@ class GeneralizedAlpha:
 
     def restart(self) -> None:
         """Start afresh from the current state (after a velocity jump or a change of loads):
-        accelerations from the equation of motion, ``M ä = f_ext - f_int - alpha M v``."""
-        acc, ev = self.equation.accelerations(self.t, self.state)
+        accelerations from the equation of motion, ``M ä = f_ext - f_int - alpha M v``, solved
+        in the Newton matrix's factorisation (the next step factorises anew)."""
+        acc, ev = self.equation.accelerations(self.t, self.state,
+                                              self.matrix.factorization.solve_positive_definite)
         self.acc = acc
         self.a = acc.copy()
-        self.energy.restart(self.model.kinetic_energy(self.t, self.state), ev.strain_energy,
-                            ev.damping_power, self.model.alpha)
+        self.meter.restart(self.t, self.state, ev, self.steps.h)
         self.predictor.start_at(self.t)
         self.matrix.outdated = True
 
@@ -174,6 +179,7 @@ class GeneralizedAlpha:
     def step(self, t_end: float) -> tuple[float, State]:
         """Advance by one accepted step, not past ``t_end``. Returns the previous (t, state)."""
         start = _time.perf_counter()
+        self.meter.sections_moved(self.t, self.state)
         while True:
             h = self.steps.limit(self.t, t_end)
             if self.stats.steps + self.stats.rejected >= self.settings.max_steps:
@@ -190,12 +196,14 @@ class GeneralizedAlpha:
                 continue
             break
         prev_t, prev_state = self.t, self.state
-        kinetic = self.model.kinetic_energy(prev_t + h, result.state)
-        self.energy.step(h, kinetic, result.ev.strain_energy, result.ev.damping_power, self.model.alpha)
+        self.meter.step(h, prev_state, prev_t + h, result.state, result.ev)
         self.t, self.state, self.acc, self.a = prev_t + h, result.state, result.acc, result.a
         self.last_iterations = result.iterations
         self.stats.steps += 1
         self.predictor.start_at(self.t)
+        if self.model.beta and self.steps.at_breakpoint(self.t) and rate_jumps(self.model.sections, self.t):
+            # the damping force jumps with the rest-length rate (docs/modelling.md#energy-balance)
+            self.restart()
         self.stats.wall_time += _time.perf_counter() - start
         return prev_t, prev_state
 
@@ -205,9 +213,9 @@ class GeneralizedAlpha:
         samples: list[Sample] = []
         while self.t < t_end - 1e-12 * max(1.0, abs(t_end)):
             t0 = self.t
-            e0 = self.energy.totals()
+            e0 = self.energy.ledger()
             _, s0 = self.step(t_end)
             due = times[(times > t0 + 1e-12) & (times <= self.t + 1e-12)]
-            samples.extend(hermite_sample(t0, s0, e0, self.t, self.state, self.energy.totals(), ts,
+            samples.extend(hermite_sample(t0, s0, e0, self.t, self.state, self.energy.ledger(), ts,
                                           self.last_iterations) for ts in due)
         return samples

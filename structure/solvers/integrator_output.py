@@ -7,6 +7,7 @@ Both integrators (:mod:`structure.solvers.generalized_alpha`,
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -14,8 +15,9 @@ from numpy.typing import NDArray
 
 from ..mechanics.model import State
 
-#: Kinetic, strain and dissipated energy (J) at one step.
-Energies = tuple[float, float, float]
+#: Kinetic, strain and dissipated energy at one step, and where the integrator accounts them
+#: the external and the gas work since the start (J; :mod:`structure.solvers.energy_account`).
+Energies = tuple[float, ...]
 
 
 @dataclass
@@ -33,7 +35,8 @@ class SolverStats:
 
 @dataclass
 class Sample:
-    """Node positions (n, 3) and velocities (n, 3) interpolated at time ``t``."""
+    """Node positions (n, 3) and velocities (n, 3) interpolated at time ``t``, with the energies
+    (J); ``external_work`` and ``gas_work`` are NaN where the integrator does not account them."""
 
     t: float
     x: NDArray[np.float64]
@@ -42,6 +45,8 @@ class Sample:
     strain_energy: float
     dissipated_energy: float
     newton_iterations: int
+    external_work: float = math.nan
+    gas_work: float = math.nan
 
 
 def hermite_sample(t0: float, s0: State, e0: Energies, t1: float, s1: State, e1: Energies,
@@ -70,5 +75,5 @@ def hermite_sample(t0: float, s0: State, e0: Energies, t1: float, s1: State, e1:
     d01 = (-6 * tau**2 + 6 * tau) / h
     d11 = 3 * tau**2 - 2 * tau
     v = d00 * x0 + d10 * v0 + d01 * x1 + d11 * v1
-    ke, se, de = ((1 - tau) * a + tau * b for a, b in zip(e0, e1, strict=True))
-    return Sample(ts, x, v, ke, se, de, newton_iterations)
+    ke, se, de, *work = ((1 - tau) * a + tau * b for a, b in zip(e0, e1, strict=True))
+    return Sample(ts, x, v, ke, se, de, newton_iterations, *work)

@@ -15,6 +15,7 @@ import scipy.sparse.linalg as spla
 
 from ..errors import InvalidInput
 from ..mechanics.model import State, StructuralModel
+from .factorization import shift_invert
 
 #: Seed of the Lanczos start vector (any fixed value: the results are the same modes to
 #: round-off, and the same bits from run to run).
@@ -50,7 +51,8 @@ def natural_modes(model: StructuralModel, t: float = 0.0, state: State | None = 
     # frequencies differ between runs at the 1e-10 level; a constant vector would be
     # orthogonal to every antisymmetric mode of a symmetric lattice.
     start = np.random.default_rng(LANCZOS_SEED).standard_normal(K.shape[0])
-    w2, phi = spla.eigsh(K, k=k, M=M, sigma=-1e-6 * scale, which="LM", v0=start)
+    sigma = -1e-6 * scale
+    w2, phi = spla.eigsh(K, k=k, M=M, sigma=sigma, which="LM", v0=start, OPinv=shift_invert(K, M, sigma))
     order = np.argsort(w2)
     w2, phi = w2[order], phi[:, order]
     rigid = w2 < rigid_tol * max(abs(w2[-1]), 1e-300)

@@ -15,11 +15,11 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 from scipy.integrate import BDF, Radau
 
 from ..mechanics.model import StructuralModel
+from .factorization import sparse_lu
 
 
 def jacobian_pattern(model: StructuralModel) -> sp.csr_matrix:
@@ -121,8 +121,7 @@ class ReducedLU:
         if self._complex:   # the real equivalent [[Re, -Im], [Im, Re]], interleaved per unknown
             schur = (sp.kron(schur.real, np.eye(2))
                      + sp.kron(schur.imag, np.array([[0.0, -1.0], [1.0, 0.0]])))
-        self._lu = spla.splu(sp.csc_matrix(schur), permc_spec="MMD_AT_PLUS_A",
-                             diag_pivot_thresh=0.0)
+        self._lu = sparse_lu(schur, "diagonal")
         self._dd = A[-1, -1]
         self._n = n
 

@@ -55,12 +55,12 @@ from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 from scipy.integrate import solve_ivp
 
 from ..errors import IntegrationFailed, InvalidInput
 from ..mechanics.model import State, StructuralModel
+from .factorization import jacobi_cg
 from .integrator_output import Sample, SolverStats
 from .ode_newton_matrix import REDUCED_SOLVERS, configuration_permutation, node_blocks
 
@@ -111,11 +111,7 @@ def _iterative_mass_solve(M: sp.csr_matrix, f: Vector, free: NDArray[np.int64]) 
     """M is well conditioned: CG with its diagonal as preconditioner, to round-off
     (:data:`MASS_SOLVE_RTOL`); a sparse LU where CG does not converge."""
     block = M[free][:, free].tocsr()
-    acc, info = spla.cg(block, f, rtol=MASS_SOLVE_RTOL, atol=0.0, M=sp.diags(1.0 / block.diagonal()))
-    if info:
-        acc = spla.spsolve(block.tocsc(), f)
-    result: Vector = acc
-    return result
+    return jacobi_cg(block, f, MASS_SOLVE_RTOL)
 
 
 class ReferenceIntegrator:

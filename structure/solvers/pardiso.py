@@ -29,6 +29,7 @@ import contextlib
 import copy
 import ctypes
 import glob
+import importlib
 import os
 import sys
 from collections.abc import Callable
@@ -39,12 +40,6 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from .factor_interface import FACTOR_PRECISIONS, FreePattern, Precision, SparseFactorization
-
-try:                                   # MKL wheels exist for x86-64 Linux and Windows only
-    import pypardiso
-    from pypardiso.pardiso_wrapper import PyPardisoError
-except ImportError:                    # pragma: no cover - depends on the platform
-    pypardiso = None
 
 #: Threads of PARDISO (MKL's PARDISO domain only).  One: on a shared machine more threads
 #: spin against the other processes and the BLAS of the rest of the step (docs/performance.md).
@@ -79,6 +74,16 @@ def _with_mkl_runtime(build: Callable[[], _Built]) -> _Built:
         return build()
     finally:
         del os.environ[_MKL_RUNTIME_VARIABLE]
+
+
+pypardiso: Any
+try:                                   # MKL wheels exist for x86-64 Linux and Windows only
+    # pypardiso builds a solver when imported, which looks for MKL (a recursive glob of the
+    # environment's lib: seconds; docs/performance.md) unless it is named
+    pypardiso = _with_mkl_runtime(lambda: importlib.import_module("pypardiso"))
+    from pypardiso.pardiso_wrapper import PyPardisoError
+except ImportError:                    # pragma: no cover - depends on the platform
+    pypardiso = None
 
 
 def pardiso_handle() -> Any:

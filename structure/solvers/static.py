@@ -32,7 +32,6 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 from numpy.typing import NDArray
 
 from ..errors import IntegrationFailed
@@ -40,6 +39,7 @@ from ..mechanics.beams import SectionProperties
 from ..mechanics.formulations import Formulation
 from ..mechanics.model import State, StructuralModel
 from ..mechanics.rotations import best_fit_rotation
+from .factorization import sparse_lu
 
 Vector = NDArray[np.float64]
 #: ``δ`` (n*6) of a residual (n*6) with one factorisation of the tangent.
@@ -112,7 +112,7 @@ def _constant(p: SectionProperties) -> Callable[[float], SectionProperties]:
 
 def _kkt_solve(K: sp.csr_matrix, C: sp.csr_matrix, n_dof: int) -> TangentSolve:
     """The solve of the tangent ``K`` with the six rigid-motion constraints ``C δ = 0`` (KKT)."""
-    lu = spla.splu(sp.bmat([[K, C.T], [C, None]]).tocsc())
+    lu = sparse_lu(sp.bmat([[K, C.T], [C, None]]))
 
     def solve(rhs: Vector) -> Vector:
         x: Vector = lu.solve(np.concatenate([rhs, np.zeros(6)]))[:n_dof]
@@ -122,8 +122,7 @@ def _kkt_solve(K: sp.csr_matrix, C: sp.csr_matrix, n_dof: int) -> TangentSolve:
 
 def _reduced_solve(K: sp.csr_matrix, free: NDArray[np.int64], n_dof: int) -> TangentSolve:
     """The solve of the tangent ``K`` on the ``free`` DOF (SPD: SuperLU's symmetric mode)."""
-    lu = spla.splu(K[free][:, free].tocsc(), permc_spec="MMD_AT_PLUS_A",
-                   diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+    lu = sparse_lu(K[free][:, free], "symmetric")
 
     def solve(rhs: Vector) -> Vector:
         out = np.zeros(n_dof)

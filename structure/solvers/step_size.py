@@ -81,6 +81,10 @@ class StepSizeController:
             return float(remaining / np.ceil(remaining / h * (1.0 - 1e-9)))
         return h
 
+    def at_breakpoint(self, t: float) -> bool:
+        """Whether ``t`` (s) is one of the breakpoints (to 1e-12 of ``max(1, |t|)``)."""
+        return bool(np.any(np.abs(self.breakpoints - t) <= 1e-12 * max(1.0, abs(t))))
+
     def error(self, a1: NDArray[np.float64], a0: NDArray[np.float64], h: float) -> float:
         """Local displacement error estimate (m) of a step ``h`` from the algorithmic
         accelerations ``a0`` to ``a1`` (n*6), on the translational DOF."""
