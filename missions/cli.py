@@ -185,10 +185,14 @@ def _cmd_accuracy(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from missions.output.destination import study_destinations
+    from missions.scenario.errors import ScenarioError
     from missions.scenario.loading import load_scene
     from missions.studies import accuracy
 
     duration = _duration(args)
+    if args.budget is not None and not 0.0 < args.budget < float("inf"):
+        raise ScenarioError("--budget", (), f"expected a finite wall time > 0 s per run, e.g. 60; "
+                            f"found {args.budget!r}")
 
     def show(row: accuracy.Row) -> None:
         state = row.note or ", ".join(f"{k} {v:.2e}" for k, v in row.errors.items())
