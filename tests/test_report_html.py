@@ -53,6 +53,45 @@ def test_radial_beam_libration_matches_the_gravity_gradient_pendulum(runs):
         "attitude change max / final (deg)")
 
 
+def test_an_inertial_beam_is_a_rotation_relative_to_rsw_not_a_libration(runs):
+    """leo_beam_z lies along the orbit normal W, where the gravity gradient exerts no torque:
+    it stays inertially fixed while the RSW frame turns at n about W, so its angle about W
+    is -n t, 360° × 600 s / T after 600 s (T = 2π √(a³/μ), a = 6771 km, Earth GM of IERS),
+    and the headline calls it a rotation (the angles unwrapped, issue 23 §2)."""
+    s = summary(runs["leo_beam_z"])
+    key = "max |RSW angle| about R / S / W (rotation relative to RSW, deg)"
+    assert "max |RSW angle| about R / S / W (libration, deg)" not in s
+    T = 2 * np.pi * np.sqrt(6771e3 ** 3 / 3.986004418e14)
+    assert float(s[key].split(" / ")[2]) == pytest.approx(360.0 * 600.0 / T, rel=0.01)
+
+
+def test_no_beam_panel_plots_round_off(runs):
+    """Issue 23 §2: in the COM-deviation and RSW-angle figures of leo_beam_x and leo_beam_z,
+    every drawn line varies by more than the run's stated accuracy (τ in m; τ/L in deg, L
+    the beam's half length) and 1e-12 of its size; the components that do not (leo_beam_x's
+    cross-track deviation, 1e-14 m; its angles about R and S, 1e-10 deg) are notes."""
+    from missions.output import figures, plot_style
+    from missions.output.report import open_dataset
+
+    datasets = [open_dataset(runs[name]) for name in ("leo_beam_x", "leo_beam_z")]
+    try:
+        pairs = [("leo_beam_x.nc", datasets[0]), ("leo_beam_z.nc", datasets[1])]
+        notes = 0
+        for make, unit in ((figures.com_deviation, "m"), (figures.rsw_angles, "deg")):
+            with plot_style.applied():
+                fig = make(pairs)
+            for ax in fig.axes:
+                for line in ax.lines:
+                    ds = dict(pairs)[line.get_label()]
+                    spread = np.ptp(line.get_ydata())
+                    assert spread > plot_style.stated_accuracy(ds, unit), (make, line.get_label())
+                notes += len(ax.texts)
+        assert notes >= 2
+    finally:
+        for ds in datasets:
+            ds.close()
+
+
 def test_libration_period_of_a_sampled_sine():
     """Mid-range crossings of sin(2πt/P) + 0.3 give P (linear interpolation error
     O(Δt²) for 200 samples a period); fewer than three crossings give None."""
@@ -137,9 +176,10 @@ def test_html_report_is_self_contained_with_sections_for_what_the_runs_hold(html
     _, beams = html_reports["beams"]
     _, apophis = html_reports["apophis"]
     assert beams.external == [] and apophis.external == []         # nothing to fetch
-    assert beams.headings == ["Headline", "Scenario fields that differ", "Orbit", "Attitude",
-                              "Structure"]                          # no SRP, drag, control
-    assert apophis.headings == ["Headline", "Orbit", "Attitude", "Environment", "Structure"]
+    assert beams.headings == ["Headline", "Compute cost", "Scenario fields that differ", "Orbit",
+                              "Attitude", "Structure"]              # no SRP, drag, control
+    assert apophis.headings == ["Headline", "Compute cost", "Orbit", "Attitude", "Environment",
+                                "Structure"]
     for parser in (beams, apophis):
         for image in _decoded_images(parser.sources):
             assert image.width > 300 and image.height > 150
@@ -213,6 +253,6 @@ def test_accuracy_tables_get_their_rows_and_plot(tmp_path):
     assert rows[2][:4] == ["alpha tol=1e-03 m", "0.726", "0.000151", "6.08e-05"]
     parser = _Images()
     parser.feed(page.read_text())
-    assert parser.headings == ["Accuracy"]
+    assert parser.headings == ["Studies"]
     [image] = _decoded_images(parser.sources)
     assert image.size == (400, 300)

@@ -16,6 +16,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from missions.output.plot_style import fit_3d_labels, plot_or_note, stated_accuracy
+
 if TYPE_CHECKING:
     import xarray as xr
     from matplotlib.axes import Axes
@@ -55,35 +57,37 @@ def _figure(rows: int = 1, cols: int = 1, height: float = 2.6, width: float = 9.
     return fig, fig.subplots(rows, cols, squeeze=False, **kwargs)
 
 
-def _component_panels(runs: Runs, name: str, labels: Sequence[str], ylabel: str,
-                      convert: float = 1.0) -> Figure | None:
-    """One panel per vector component of ``name``, runs overlaid."""
+def _component_panels(runs: Runs, name: str, labels: Sequence[str], ylabel: str, unit: str,
+                      value: Callable[[xr.Dataset], np.ndarray] | None = None) -> Figure | None:
+    """One panel per vector component of ``name`` (``value(ds)``, default the variable, in
+    ``unit``), runs overlaid; a component constant to round-off or to the run's stated
+    accuracy in every run is a note, not a noise plot (:mod:`missions.output.plot_style`)."""
     held = _holding(runs, name)
     if not held:
         return None
-    scale, unit = time_axis(held)
+    values = [np.asarray(ds[name].values if value is None else value(ds)) for _, ds in held]
+    scale, time_unit = time_axis(held)
     fig, axes = _figure(len(labels), sharex=True)
     for k, title in enumerate(labels):
         ax = axes[k, 0]
-        for label, ds in held:
-            ax.plot(elapsed(ds) / scale, np.asarray(ds[name].values)[:, k] * convert, label=label)
-        ax.set_ylabel(f"{title}\n{ylabel}")
-        ax.grid(alpha=0.3)
-    axes[-1, 0].set_xlabel(f"time since epoch ({unit})")
-    axes[0, 0].legend(fontsize="small")
+        plot_or_note(ax, [(label, elapsed(ds) / scale, v[:, k], stated_accuracy(ds, unit))
+                          for v, (label, ds) in zip(values, held, strict=True)], unit)
+        ax.set_ylabel(f"{title}\n{ylabel} ({unit})")
+    axes[-1, 0].set_xlabel(f"time since epoch ({time_unit})")
     return fig
 
 
 def com_deviation(runs: Runs) -> Figure | None:
     """COM deviation from the reference orbit in R, S, W (m) against time."""
     return _component_panels(runs, "com_deviation", ("radial", "along-track", "cross-track"),
-                             "COM deviation (m)")
+                             "COM deviation", "m")
 
 
 def rsw_angles(runs: Runs) -> Figure | None:
-    """Attitude angles about R, S, W (deg) against time."""
-    return _component_panels(runs, "attitude_rsw_angles", ("about R", "about S", "about W"),
-                             "angle (deg)", convert=180.0 / np.pi)
+    """Attitude angles about R, S, W (deg) against time, unwrapped (``np.unwrap``)."""
+    return _component_panels(
+        runs, "attitude_rsw_angles", ("about R", "about S", "about W"), "angle", "deg",
+        lambda ds: np.degrees(np.unwrap(np.asarray(ds.attitude_rsw_angles.values), axis=0)))
 
 
 def face_illumination(runs: Runs) -> Figure | None:
@@ -199,6 +203,7 @@ def deformed_shapes(runs: Runs, snapshots: int = 3) -> Figure | None:
                    ylim=(centre[1] - half, centre[1] + half),
                    zlim=(centre[2] - half, centre[2] + half),
                    xlabel="x (m)", ylabel="y (m)", zlabel="z (m)")
+            fit_3d_labels(ax)
             ax.set_title(f"{label}\nt = {t[index]:.6g} s", fontsize="small")
         for col in range(len(snapshot_indices(len(t), snapshots)), snapshots):
             axes[row, col].set_axis_off()
@@ -277,10 +282,18 @@ def focal_spots(runs: Runs) -> Figure | None:
     return fig
 
 
+def _flight_panels(runs: Runs) -> Figure | None:
+    """:func:`missions.output.flight_panels.flight_panels` (imported here: it builds on
+    this module)."""
+    from missions.output.flight_panels import flight_panels
+
+    return flight_panels(runs)
+
+
 #: Report sections → (figure caption, figure function), in report order.
 SECTIONS: dict[str, list[tuple[str, Callable[[Runs], Figure | None]]]] = {
     "Orbit": [("Centre-of-mass deviation from the reference orbit, RSW axes", com_deviation)],
-    "Attitude": [("Attitude angles of the body axes about R, S, W (libration)", rsw_angles)],
+    "Attitude": [("Attitude angles of the body axes about R, S, W, unwrapped", rsw_angles)],
     "Environment": [("Face illumination (0 umbra, 1 full Sun)", face_illumination),
                     ("Solar radiation pressure and drag", surface_forces),
                     ("Air density at the centre of mass", air_density)],
@@ -288,6 +301,8 @@ SECTIONS: dict[str, list[tuple[str, Callable[[Runs], Figure | None]]]] = {
                   ("Deformed shape", deformed_shapes)],
     "Control": [("Shape-control error, first and last sample", control_error_maps),
                 ("Focal spot", focal_spots)],
+    "Flight": [("Controlled flight: sunlight spot, incidence, focus power, pointing error, gas "
+                "moved and wheel momentum; shadow shaded", _flight_panels)],
 }
 
 

@@ -25,7 +25,6 @@ import argparse
 import base64
 import html
 import json
-import os
 import tomllib
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
@@ -33,15 +32,15 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from missions.output.dataset import restore_labels
+from missions.output.dataset import SOURCE, restore_labels
+from missions.output.destination import write_text
+from missions.output.flight_panels import flight_summary
+from missions.output.run_cost import cost_columns
+from missions.output.study_tables import PathLike, Rows, is_study, study_png, study_table
 
 if TYPE_CHECKING:
     import xarray as xr
 
-#: A path the report reads (a dataset, or a ``missions accuracy`` CSV table).
-PathLike = str | os.PathLike[str]
-#: Table rows: (row name, [one cell per column]).
-Rows = list[tuple[str, list[str]]]
 
 #: Report formats by ``-o`` suffix (no ``-o``: Markdown on standard output).
 FORMATS = {".html": "html", ".htm": "html", ".md": "markdown"}
@@ -93,6 +92,23 @@ def radial_beam(ds: xr.Dataset) -> bool:
     return bool(abs(axis @ r) / np.linalg.norm(r) > 0.99)
 
 
+def unwrapped_rsw_angles(ds: xr.Dataset) -> np.ndarray:
+    """The RSW angles (rad, time × 3) unwrapped along time (``np.unwrap``: no 2π jumps)."""
+    unwrapped: np.ndarray = np.unwrap(np.asarray(ds.attitude_rsw_angles.values, float), axis=0)
+    return unwrapped
+
+
+def attitude_motion(ds: xr.Dataset, angles_deg: np.ndarray) -> str:
+    """What the RSW angles describe: ``"libration"`` for a radial beam whose unwrapped
+    angles stay within ±180° (a gravity-gradient pendulum, Hughes 1986 §9.3), else
+    ``"rotation relative to RSW"`` (e.g. an inertially fixed beam, turning at −n)."""
+    bounded = bool(np.nanmax(np.abs(angles_deg)) < 180.0)
+    if bounded and {"node_position", "com_position", "com_velocity"} <= set(ds.variables) \
+            and radial_beam(ds):
+        return "libration"
+    return "rotation relative to RSW"
+
+
 def deviation_reference(effects: str) -> str:
     """What ``com_deviation`` is relative to, from the run's ``effects`` attribute: the
     reference orbit has the same initial state and gravity model and no other force."""
@@ -111,27 +127,20 @@ def summary(path: PathLike) -> dict[str, str]:
 
 def _summary(ds: xr.Dataset, stem: str) -> dict[str, str]:
     out = {"scene": ds.attrs.get("scene_name", stem), "complete": ds.attrs.get("complete", "?")}
-    settings = json.loads(ds.attrs.get("solver_settings", "{}") or "{}")
-    stats = settings.get("statistics", {})
     t = np.asarray(ds.time.values, float) if ds.sizes.get("time") else np.empty(0)
     if t.size:
         out["simulated time (s)"] = f"{t[-1] - t[0]:.6g}"
-    if "wall_time" in ds:
-        out["wall time (s)"] = f"{float(ds.wall_time.values[-1]):.3g}"
-    for key in ("steps", "newton_iterations", "factorizations"):
-        if key in stats:
-            out[key.replace("_", " ")] = str(stats[key])
     if "com_deviation" in ds:
         out["COM deviation relative to"] = deviation_reference(ds.attrs.get("effects", ""))
         dev = ds.com_deviation.values
         for k, axis in enumerate(("radial", "along-track", "cross-track")):
             out[f"max |COM deviation| {axis} (m)"] = f"{np.abs(dev[:, k]).max():.4g}"
     if "attitude_rsw_angles" in ds:
-        angles = np.degrees(np.asarray(ds.attitude_rsw_angles.values))
-        out["max |RSW angle| about R / S / W (libration, deg)"] = " / ".join(
+        angles = np.degrees(unwrapped_rsw_angles(ds))
+        motion = attitude_motion(ds, angles)
+        out[f"max |RSW angle| about R / S / W ({motion}, deg)"] = " / ".join(
             f"{v:.4g}" for v in np.nanmax(np.abs(angles), axis=0))
-        if {"node_position", "com_position", "com_velocity"} <= set(ds.variables) \
-                and radial_beam(ds):
+        if motion == "libration":
             period = libration_period(t, angles[:, 2])
             out["libration period about W, fitted (s)"] = "less than one period" \
                 if period is None else f"{period:.5g}"
@@ -170,7 +179,7 @@ def _summary(ds: xr.Dataset, stem: str) -> dict[str, str]:
         e = ds.control_error.values
         out["control error RMS first / last (m)"] = (
             f"{np.sqrt(np.nanmean(e[0] ** 2)):.4g} / {np.sqrt(np.nanmean(e[-1] ** 2)):.4g}")
-    return out
+    return {**out, **flight_summary(ds)}
 
 
 def _time_where(t: np.ndarray, mask: np.ndarray) -> float:
@@ -200,31 +209,9 @@ def scenario_diff(datasets: Sequence[xr.Dataset]) -> Rows:
     return rows
 
 
-#: Columns of a ``missions accuracy`` table shown in the report, with their headings.
-ACCURACY_COLUMNS = (("label", "setting"), ("wall_time_s", "wall time (s)"),
-                    ("position_max_m", "max position error (m)"),
-                    ("final_shape_m", "final shape error (m)"), ("note", "note"))
-
-
-def accuracy_rows(path: PathLike) -> Rows:
-    """The rows of a ``missions accuracy`` CSV table (the reference first), as
-    (setting, [wall time, errors, note]); numbers to 3 significant digits."""
-    import csv
-
-    def cell(text: str) -> str:
-        try:
-            return f"{float(text):.3g}"
-        except ValueError:
-            return text
-
-    with open(path, newline="") as handle:
-        rows = list(csv.DictReader(handle))
-    return [(row["label"], [cell(row[key]) for key, _ in ACCURACY_COLUMNS[1:]]) for row in rows]
-
-
 def _split(paths: Sequence[PathLike]) -> tuple[list[PathLike], list[PathLike]]:
-    """(run datasets, accuracy tables) among the report's inputs."""
-    tables = [p for p in paths if Path(p).suffix.lower() == ".csv"]
+    """(run datasets, accuracy tables and study datasets) among the report's inputs."""
+    tables = [p for p in paths if is_study(p)]
     return [p for p in paths if p not in tables], tables
 
 
@@ -252,19 +239,24 @@ def markdown(paths: Sequence[PathLike]) -> str:
     paths, tables = _split(paths)
     lines = []
     for table in tables:
-        lines += [f"Accuracy study {Path(table).name}:", ""]
-        lines += [*_markdown_table([h for _, h in ACCURACY_COLUMNS], accuracy_rows(table)), ""]
+        lines += [f"Study {Path(table).name}:", ""]
+        lines += [*_markdown_table(*study_table(table)), ""]
     if not paths:
         return "\n".join(lines)
     names = [Path(p).name for p in paths]
-    lines += _markdown_table(["", *names], _table_rows([summary(p) for p in paths]))
-    if len(paths) > 1:
-        datasets = [open_dataset(p) for p in paths]
-        diff = scenario_diff(datasets)
+    datasets = [open_dataset(p) for p in paths]
+    try:
+        lines += _markdown_table(["", *names], _table_rows(
+            [_summary(ds, Path(p).stem) for ds, p in zip(datasets, paths, strict=True)]))
+        lines += ["", "Compute cost:", ""]
+        lines += _markdown_table(["", *names], _table_rows(cost_columns(datasets, names)))
+        if len(paths) > 1:
+            diff = scenario_diff(datasets)
+            lines += ["", "Scenario fields that differ:", ""]
+            lines += _markdown_table(["field", *names], diff) if diff else ["(none)"]
+    finally:
         for ds in datasets:
             ds.close()
-        lines += ["", "Scenario fields that differ:", ""]
-        lines += _markdown_table(["field", *names], diff) if diff else ["(none)"]
     return "\n".join(lines) + "\n"
 
 
@@ -284,7 +276,7 @@ def _html_table(header: Sequence[str], rows: Rows) -> str:
 
 def html_report(paths: Sequence[PathLike], title: str = "Run report") -> str:
     """The self-contained HTML report of the datasets ``paths``."""
-    from missions.output import figures
+    from missions.output import figures, plot_style
 
     paths, tables = _split(paths)
     names = [Path(p).name for p in paths]
@@ -293,7 +285,9 @@ def html_report(paths: Sequence[PathLike], title: str = "Run report") -> str:
         columns = [_summary(ds, Path(p).stem) for ds, p in zip(datasets, paths, strict=False)]
         parts = [f"<h1>{html.escape(title)}</h1>"]
         if paths:
-            parts += ["<h2>Headline</h2>", _html_table(["", *names], _table_rows(columns))]
+            parts += ["<h2>Headline</h2>", _html_table(["", *names], _table_rows(columns)),
+                      "<h2>Compute cost</h2>",
+                      _html_table(["", *names], _table_rows(cost_columns(datasets, names)))]
         if len(paths) > 1:
             diff = scenario_diff(datasets)
             parts += ["<h2>Scenario fields that differ</h2>",
@@ -301,30 +295,33 @@ def html_report(paths: Sequence[PathLike], title: str = "Run report") -> str:
         runs = list(zip(names, datasets, strict=False))
         for section, entries in figures.SECTIONS.items():
             images = []
-            for caption, make in entries:
-                fig = make(runs)
-                if fig is not None:
-                    data = base64.b64encode(figures.png(fig)).decode("ascii")
-                    images.append(f"<figure><figcaption>{html.escape(caption)}</figcaption>"
+            for k, (caption, make) in enumerate(entries):
+                with plot_style.applied():
+                    fig = make(runs)
+                    data = "" if fig is None else base64.b64encode(figures.png(fig)).decode()
+                if data:
+                    images.append(f'<figure id="{section.lower()}-{k}">'
+                                  f"<figcaption>{html.escape(caption)}</figcaption>"
                                   f'<img alt="{html.escape(caption)}" '
                                   f'src="data:image/png;base64,{data}"></figure>')
             if images:
                 parts += [f"<h2>{section}</h2>", *images]
         if tables:
-            parts.append("<h2>Accuracy</h2>")
+            parts.append("<h2>Studies</h2>")
         for table in tables:
             parts += [f"<h3>{html.escape(Path(table).name)}</h3>",
-                      _html_table([h for _, h in ACCURACY_COLUMNS], accuracy_rows(table))]
-            plot = Path(table).with_suffix(".png")      # written beside it by missions accuracy
-            if plot.is_file():
-                data = base64.b64encode(plot.read_bytes()).decode("ascii")
-                parts.append(f'<figure><figcaption>Work–precision: wall time against the '
-                             f'error from the reference</figcaption><img alt="work-precision '
-                             f'plot" src="data:image/png;base64,{data}"></figure>')
+                      _html_table(*study_table(table))]
+            png = study_png(table)
+            if png is not None:
+                data = base64.b64encode(png).decode("ascii")
+                parts.append(f'<figure><figcaption>The study\'s figure (work–precision or effect '
+                             f'budget)</figcaption><img alt="study figure" '
+                             f'src="data:image/png;base64,{data}"></figure>')
     finally:
         for ds in datasets:
             ds.close()
     return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+            f'<meta name="generator" content="{html.escape(SOURCE)}">'
             f"<title>{html.escape(title)}</title><style>{STYLE}</style></head><body>\n"
             + "\n".join(parts) + "\n</body></html>\n")
 
@@ -344,6 +341,6 @@ def main(args: argparse.Namespace) -> int:
                          f"{', '.join(FORMATS)}")
     text = html_report(args.datasets) if kind == "html" else \
         "# Run report\n\n" + markdown(args.datasets)
-    Path(args.output).write_text(text, encoding="utf-8")
+    write_text(args.output, text)     # atomic, never onto a device (missions.output.destination)
     print(f"wrote {args.output}")
     return 0

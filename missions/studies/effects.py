@@ -307,8 +307,14 @@ def write_dataset(budget: Budget, path: str | Path) -> str:
     return str(path)
 
 
+def _absent(line: Line) -> bool:
+    """Whether the line is an effect the scene does not include (zero by construction)."""
+    return line.effect.note == "not in the scene"
+
+
 def format_table(budget: Budget) -> str:
-    """The budget as a markdown table."""
+    """The budget as a markdown table: a row per effect the scene includes or a fidelity
+    level it could move to, then one line naming the effects it does not include."""
     head = (f"{budget.scene_name}, first {budget.duration:g} s; tolerance {budget.tolerance:g} m "
             f"(attitude {budget.tolerance / budget.extent:.1e} rad)\n\n"
             "| effect | ΔCOM (m) | Δdeviation R, S, W (m) | Δattitude (rad) | Δshape (m) "
@@ -316,41 +322,35 @@ def format_table(budget: Budget) -> str:
             "| --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |")
     rows = []
     for line in budget.lines:
+        if _absent(line):
+            continue
         dev = np.asarray(_metric(line, "com_deviation_change"))
         rows.append(f"| {line.effect.name} | {_metric(line, 'com_position_change'):.2e} | "
                     + ", ".join(f"{d:.1e}" for d in dev)
                     + f" | {_metric(line, 'attitude_change'):.1e} | "
-                    f"{_metric(line, 'final_shape_change'):.1e} | {line.wall_with:.1f} | "
-                    f"{line.wall_without:.1f} | {line.note} |")
-    return "\n".join([head, *rows]).replace("nan", "—")
+                    f"{_metric(line, 'final_shape_change'):.1e} | {line.wall_with:.2f} | "
+                    f"{line.wall_without:.2f} | {line.note} |")
+    absent = [line.effect.name for line in budget.lines if _absent(line)]
+    tail = [f"\nNot in the scene (no change by construction; add with --set): "
+            f"{', '.join(absent)}."] if absent else []
+    return "\n".join([head, *rows, *tail]).replace("nan", "—")
 
 
 def plot(budget: Budget, path: str) -> str:
-    """Contribution (largest length change, m: COM, shape, attitude × L) against extra wall
-    time (s) of each measured effect, with the tolerance as a line; returns ``wrote PATH``."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """The effect budget figure (:func:`missions.output.study_figures.effect_budget_figure`):
+    each measured effect's largest length change (m: COM, shape, attitude × L) against the
+    ratio of its wall times with and without; returns ``wrote PATH``."""
+    from missions.output import plot_style
+    from missions.output.study_figures import Effect as Point
+    from missions.output.study_figures import effect_budget_figure
 
-    fig, ax = plt.subplots(figsize=(7, 4.5))
-    for line in budget.lines:
-        if not line.changes or line.effect.note:
-            continue
-        size = np.nanmax([_metric(line, "com_position_change"), _metric(line, "final_shape_change"),
-                          _metric(line, "attitude_change") * budget.extent, 1e-16])
-        cost = line.wall_with - line.wall_without
-        ax.scatter(cost, size, color="C3" if line.below_tolerance else "C0")
-        ax.annotate(line.effect.name, (cost, size), fontsize=7, xytext=(3, 3),
-                    textcoords="offset points")
-    ax.axhline(budget.tolerance, color="grey", linestyle="--", label="tolerance")
-    ax.set_yscale("log")
-    ax.set_xscale("symlog", linthresh=0.1)
-    ax.margins(x=0.3)
-    ax.set_xlabel("extra wall time of the effect (s)")
-    ax.set_ylabel("change of the result (m)")
-    ax.set_title(f"effect budget: {budget.scene_name}, first {budget.duration:g} s")
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    points = [Point(line.effect.name, float(np.nanmax([
+        _metric(line, "com_position_change"), _metric(line, "final_shape_change"),
+        _metric(line, "attitude_change") * budget.extent])), line.wall_with, line.wall_without,
+        line.below_tolerance) for line in budget.lines if line.changes and not line.effect.note]
+    with plot_style.applied():
+        fig = effect_budget_figure(points, tolerance=budget.tolerance,
+                                   title=f"effect budget: {budget.scene_name}, first "
+                                         f"{budget.duration:g} s")
+        fig.savefig(path, dpi=120)
     return f"wrote {path}"

@@ -174,28 +174,21 @@ def markdown_table(title: str, rows: Iterable[Mapping[str, Any]],
 
 def plot_work_precision(rows: Sequence[Mapping[str, Any]], metric: str, xlabel: str,
                         group: Callable[[Mapping[str, Any]], str], title: str, path: str,
-                        legend_title: str | None = None) -> str:
-    """Work–precision plot as PNG: wall time against ``metric`` (log–log), one curve per
-    value of ``group(row)`` (a method family), the reference and rungs without a positive
-    error left out.  Returns the line ``wrote PATH``."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+                        legend_title: str | None = None, tolerance: float | None = None) -> str:
+    """Work–precision plot as PNG (:func:`missions.output.study_figures.work_precision_figure`:
+    wall time against ``metric``, log–log, rungs labelled, the reference ``rows[0]`` named,
+    ``tolerance`` (m) marked, the thesis's rung annotated), one curve per value of
+    ``group(row)`` (a method family).  Returns the line ``wrote PATH``."""
+    from missions.output import plot_style
+    from missions.output.study_figures import Rung, work_precision_figure
 
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    done = [r for r in rows[1:] if r[metric] > 0.0]       # NaN compares false
-    for family in dict.fromkeys(group(r) for r in done):
-        pts = sorted((r for r in done if group(r) == family), key=lambda r: r[metric])
-        ax.loglog([r[metric] for r in pts], [r["wall_time_s"] for r in pts], "o-", label=family)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel("wall time (s)")
-    ax.set_title(title)
-    ax.grid(True, which="both", alpha=0.3)
-    if done:
-        ax.legend(title=legend_title)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    rungs = [Rung(str(r["label"]), float(r[metric]), float(r["wall_time_s"]), group(r))
+             for r in rows[1:]]
+    with plot_style.applied():
+        fig = work_precision_figure(rungs, xlabel=xlabel, title=title,
+                                    reference=str(rows[0]["label"]), tolerance=tolerance,
+                                    legend_title=legend_title)
+        fig.savefig(path, dpi=120)
     return f"wrote {path}"
 
 
@@ -228,15 +221,17 @@ class RowStudy:
 
 def run_and_present(study: RowStudy, scene_name: str, overrides: Sequence[str],
                     duration: float | None, budget: float | None, output: str | None,
-                    error_limit: str | None) -> int:
+                    error_limit: str | None, quick: bool = False) -> int:
     """``missions accuracy`` on a scene of ``study``: run it (a progress line per rung),
     print its table, write its dataset (``output``, default ``NAME_accuracy.nc``) and its
     plot beside it (``.png``) saying what was written, and with ``error_limit`` (a length
-    such as ``"1 mm"``) print the cheapest setting within it.  Returns the exit code 0."""
+    such as ``"1 mm"``) print the cheapest setting within it; ``quick`` is ``--quick``
+    (the study shortened, :func:`missions.studies.accuracy.quick_limits`).  Returns 0."""
     from missions.scenario.quantities import parse_quantity
 
     scene = load_scene(scene_name, overrides)
-    rows = study.run(scene_name, overrides, duration, budget=budget, on_rung=show_rung)
+    rows = study.run(scene_name, overrides, duration, budget=budget, on_rung=show_rung,
+                     quick=quick)
     print(study.format_rows(rows, scene.name))
     path = study.write_study(rows, scene, output or f"{scene.name}_accuracy.nc")
     print("wrote", path)
