@@ -213,12 +213,17 @@ def test_a_fixed_step_run_keeps_its_last_sample(tmp_path):
     # 30 s at a fixed 5 ms step, sampled every 0.1 s: the round-off of 6000 steps left
     # the integrator at 30 s - O(1e-11) s, and the dataset ended at 29.9 s with
     # complete = "true".  Now 301 samples, 0.1 s apart, the last at 30 s.
+    # One cell instead of the base scene's 18: a fixed step's time arithmetic does not
+    # depend on the structure (the run still ends at 30 s - 2.8e-12 s, measured), and the
+    # 6000 steps take 7 s of CPU instead of over 100 s, which on a loaded machine ran past
+    # the 300 s hang guard (docs/testing.md).
     from scenes import BASE
 
     path = tmp_path / "base.toml"
     path.write_text(BASE)
     out = tmp_path / "fixed.nc"
-    done = missions("run", str(path), "-o", str(out), "--quiet", "--set", "scene.duration=30 s",
+    done = missions("run", str(path), "-o", str(out), "--quiet", "--set", "structure.cells=[1, 1, 1]",
+                    "--set", "scene.duration=30 s",
                     "--set", "solver.step=5 ms", "--set", "solver.adaptive=false",
                     "--set", "scene.output_interval=0.1 s")
     assert done.returncode == 0, done.stderr
