@@ -101,6 +101,21 @@ def test_a_failed_newton_step_is_retried_a_quarter_long_down_to_min_step():
         control.failed(0.0, 0.03)
 
 
+def test_a_fixed_step_comes_back_after_a_cut():
+    # A fixed 0.1 s step cut twice by failed Newton iterations (0.1 → 0.025 → 0.00625 s)
+    # doubles after each converged step, by hand: 0.0125, 0.025, 0.05, then the fixed 0.1 s,
+    # never above it, and a step shortened by a stop leaves the fixed step as it is.
+    control = StepSizeController(settings(adaptive=False), 1.0, np.array([]))
+    control.failed(0.0, 0.1)
+    control.failed(0.0, 0.025)
+    seen = []
+    for _ in range(5):
+        assert control.accepts(np.zeros(6), np.zeros(6), control.h, False)
+        seen.append(control.h)
+    assert seen == pytest.approx([0.0125, 0.025, 0.05, 0.1, 0.1], rel=1e-15)
+    assert control.accepts(np.zeros(6), np.zeros(6), 0.03, False) and control.h == 0.1
+
+
 class Residuals:
     """The equation-of-motion stub: the residual of a trial is its increment minus
     ``target`` (so the start nearer ``target`` has the smaller residual)."""

@@ -12,8 +12,10 @@ same factor ``0.9 (tol/e)^(1/3)``, but the step only grows by doubling (by
 :data:`STEP_GROWTH` while no step has been rejected) and shrinks only when the factor asks
 for 30 % or more: every new step size costs a factorisation of the Newton matrix, which
 stays valid while ``h`` is unchanged.  A step whose Newton iteration fails is retried a
-quarter as long.  Steps land on the breakpoints of the loading and on every stop of the
-run: the time to the next stop is split into equal steps (:meth:`StepSizeController.limit`).
+quarter as long; with fixed steps each converged step after such a cut doubles the next
+one, back to the fixed ``step``.  Steps land on the breakpoints of the loading and on every
+stop of the run: the time to the next stop is split into equal steps
+(:meth:`StepSizeController.limit`).
 """
 
 from __future__ import annotations
@@ -106,6 +108,7 @@ class StepSizeController:
         ``no_rejection_yet``: no step of the run has been rejected (growth by :data:`STEP_GROWTH`)."""
         s = self.settings
         if not s.adaptive:
+            self.h = min(max(self.h, 2.0 * h), s.step)     # back to the fixed step after a cut
             return True
         err = self.error(a1, a0, h)
         factor = 0.9 * (s.tolerance / max(err, 1e-300)) ** (1.0 / 3.0)
