@@ -352,10 +352,14 @@ def run(scene: str | os.PathLike[str] | Scene, *, overrides: Iterable[str] = (),
 def open_run(path: str | os.PathLike[str]) -> xr.Dataset:
     """Open a run dataset written by ``missions run`` with its component labels
     restored as coordinates, so ``ds.node_position.sel(xyz="z")`` works
-    (see :func:`missions.output.dataset.restore_labels`)."""
+    (see :func:`missions.output.dataset.restore_labels`).  A file that is missing, not
+    netCDF, or from another program is refused with one sentence naming it
+    (:class:`missions.output.destination.RefusedPath`, a ``ValueError``)."""
     import xarray as xr
 
     from missions.output.dataset import restore_labels
+    from missions.output.destination import require_dataset
 
     _check_type("path", path, (str, os.PathLike), "the path (str or os.PathLike) of a dataset")
+    require_dataset(path)
     return restore_labels(xr.open_dataset(path, engine="netcdf4"))

@@ -74,3 +74,20 @@ def test_run_returns_what_the_file_reads_back(tmp_path):
     in_memory = missions.run(tmp_path / "tiny.toml")        # nothing written: the same form
     assert in_memory.time.dtype == ds.time.dtype
     np.testing.assert_array_equal(in_memory.time.values, ds.time.values)
+
+
+def test_open_run_refuses_what_missions_did_not_write(tmp_path):
+    """``open_run`` of a text file or of another program's netCDF file is one sentence naming
+    the file (it used to be netCDF4's raw OSError, and a foreign file opened silently)."""
+    import xarray as xr
+
+    notes = tmp_path / "notes.txt"
+    notes.write_text("my notes\n")
+    foreign = tmp_path / "foreign.nc"
+    xr.Dataset({"a": ("x", [1.0, 2.0])}, attrs={"source": "another model"}).to_netcdf(foreign)
+    with pytest.raises(ValueError, match=r"notes\.txt: is not a netCDF file"):
+        missions.open_run(notes)
+    with pytest.raises(ValueError, match=r"foreign\.nc: is a netCDF file from another program"):
+        missions.open_run(foreign)
+    with pytest.raises(ValueError, match=r"missing\.nc: no such dataset"):
+        missions.open_run(tmp_path / "missing.nc")
