@@ -1,8 +1,9 @@
 """Physically impossible requests end a run plainly and lose nothing already computed.
 
-A rupture, a step that cannot converge and an over-drawn gas tank each make
-``missions run`` exit 1 with one line, and the dataset holds every sample up
-to the failure with ``complete = "false: <reason>"`` (docs/datasets.md, README.md).
+A step that cannot converge makes ``missions run`` exit 1 with one line, and the dataset
+holds every sample up to the failure with ``complete = "false: <reason>"``
+(docs/datasets.md, README.md); a rupture the gas schedule causes, and an over-drawn gas
+tank, are refused before the run (exit 2), and a rupture the scene accepts is recorded.
 """
 
 import re
@@ -30,18 +31,21 @@ def missions(*args):
                           text=True, timeout=300)
 
 
-def test_rupture_ends_the_run_with_a_partial_dataset(tmp_path):
+def test_a_rupture_the_schedule_causes_is_refused_before_the_run(tmp_path):
     # 6 × the inflated gas mass: r = 15 cm · 6^(1/3) = 27.3 cm > r_max = 25 cm.  The
     # radius passes 25 cm when the mass reaches (25/15)^3 = 4.63 of the inflated mass,
-    # i.e. at t = 2 s · 4.63/6 = 1.54 s of the linear ramp.
+    # i.e. at t = 2 s · 4.63/6 = 1.543 s of the linear ramp.  The cell's radius follows its
+    # gas alone, so check foresees it (issue 20: check refuses what the run would) with the
+    # cell, the time and the gas mass, and nothing is written.  (The run used to stop there
+    # with a partial dataset.)
     out = tmp_path / "small.nc"
     done = missions("run", str(scenario(tmp_path, amount=6.0)), "-o", str(out), "--quiet")
-    assert done.returncode == 1
-    assert "cell rupture" in done.stderr and len(done.stderr.strip().splitlines()) == 1
-    ds = xr.open_dataset(out, decode_times=False)
-    assert ds.attrs["complete"].startswith("false: cell rupture")
-    assert ds.time.values[-1] == pytest.approx(1.5, abs=0.26)
-    assert ds.cell_radius.values.max() <= 0.25
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "schedule[0].amount" in lines[0], done.stderr
+    found = re.search(r"passes rupture_radius = 0\.25 m at t = ([0-9.]+) s", lines[0])
+    assert found and float(found.group(1)) == pytest.approx(2.0 * (25 / 15) ** 3 / 6.0, abs=1e-3)
+    assert not out.exists()
 
 
 def test_a_step_that_cannot_converge_fails_plainly(tmp_path):
@@ -184,13 +188,14 @@ def rupture_scene(tmp_path, structure_extra=""):
     return path
 
 
-def test_a_rupture_stops_the_run_by_default(tmp_path):
-    # It used to pass silently: exit 0, complete = "true".
+def test_a_rupture_is_refused_by_default(tmp_path):
+    # It used to pass silently (exit 0, complete = "true"), then stopped the run at the
+    # rupture; now check foresees it from the gas schedule (stop_on_rupture defaults to
+    # true): one line, exit 2, nothing written.
     out = tmp_path / "burst.nc"
     done = missions("run", str(rupture_scene(tmp_path)), "-o", str(out), "--quiet")
-    assert done.returncode == 1 and "cell rupture" in done.stderr
-    assert xr.open_dataset(out, decode_times=False).attrs["complete"].startswith(
-        "false: cell rupture")
+    assert done.returncode == 2 and "passes rupture_radius" in done.stderr, done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1 and not out.exists()
 
 
 def test_a_rupture_the_scene_accepts_is_recorded_and_reported(tmp_path):
