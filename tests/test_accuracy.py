@@ -113,7 +113,7 @@ def test_orbit_study_errors_fall_with_the_coupling_step_and_the_cheapest_line(tm
 
     ladder = [Rung(f"coupling {h} s", step(h)) for h in (4.0, 2.0)]
     ladder += [Rung("coupling 2 s constant", (*step(2.0), 'solver.coupling_scheme="constant"')),
-               Rung("tiny budget", step(0.05), budget=0.5)]
+               Rung("tiny budget", step(0.05), budget=1e-3)]
     rows = run_orbit_study("apophis_flyby", SMALL_DISH, ladder=ladder,
                            reference=Rung("reference", step(0.25)))
     ref, h4, h2, const, stopped = rows
@@ -122,8 +122,9 @@ def test_orbit_study_errors_fall_with_the_coupling_step_and_the_cheapest_line(tm
     assert const["com_position_error"] > 10 * h2["com_position_error"]
     assert h2["shadow_event_time_error"] < 0.01 and h2["srp_impulse_error"] >= 0.0
     assert 0.0 <= h2["attitude_error"] < 1.0
-    assert "stopped by the 0.5 s budget" in stopped["note"]
-    assert stopped["simulated_s"] < 120.0 and stopped["projected_wall_time_s"] > 0.5
+    # a 1 ms budget: stopped on any machine (no step of the coupled run is that fast)
+    assert "stopped by the 0.001 s budget" in stopped["note"]
+    assert stopped["simulated_s"] < 120.0 and stopped["projected_wall_time_s"] > stopped["wall_time_s"]
     line = cheapest(rows, "com_position_error", 1.1 * h2["com_position_error"], "dish")
     # the only rung within 1.1x the 2 s rung's error is that rung
     assert line.startswith(f"for {1.1 * h2['com_position_error']:g} m com position error on "
