@@ -83,3 +83,20 @@ def rotation_about(axis: ArrayLike, angle: float) -> NDArray[np.float64]:
     n = n / np.linalg.norm(n)
     K = np.array([[0.0, -n[2], n[1]], [n[2], 0.0, -n[0]], [-n[1], n[0], 0.0]])
     return np.eye(3) + np.sin(angle) * K + (1.0 - np.cos(angle)) * K @ K
+
+
+class RecordingStream:
+    """A stderr stand-in that records what is written (``text``) and says whether it is a
+    terminal (``tty``): the progress bar's stream in the CLI and progress tests."""
+
+    def __init__(self, tty: bool) -> None:
+        self.tty, self.text = tty, ""
+
+    def isatty(self) -> bool:
+        return self.tty
+
+    def write(self, text: str) -> None:
+        self.text += text
+
+    def flush(self) -> None:
+        pass

@@ -86,3 +86,9 @@ sun = {direction = [3, 0, 4]}
 gravity = "point"
 srp = {pressure = "100 uN/m2", specular = 1}
 """
+
+
+#: Two silicone cells inflated in 1 s, five samples: about the cheapest run there is (the
+#: refusal and output-safety tests write its dataset once per module).
+TINY = silicone_scene("tiny", "1 s", (2, 1, 1), output_interval="0.25 s",
+                      rest='[[schedule]]\nkind = "inflate"\nduration = "1 s"\n')

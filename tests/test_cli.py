@@ -7,6 +7,7 @@ import tomllib
 from pathlib import Path
 
 import pytest
+from helpers import RecordingStream
 from scenes import BASE
 
 from missions import cli
@@ -132,18 +133,6 @@ def test_missions_console_script_is_installed():
     assert result.returncode == 0 and result.stdout.startswith("cellular-inflatables ")
 
 
-class _Stream:
-    def __init__(self, tty):
-        self.tty, self.text = tty, ""
-
-    def isatty(self):
-        return self.tty
-
-    def write(self, text):
-        self.text += text
-
-    def flush(self):
-        pass
 
 
 @pytest.mark.parametrize("tty, quiet, drawn", [(True, False, True), (True, True, False),
@@ -151,7 +140,7 @@ class _Stream:
 def test_progress_bar_only_on_a_terminal_and_not_quiet(tty, quiet, drawn):
     from missions.simulate.progress import progress
 
-    stream = _Stream(tty)
+    stream = RecordingStream(tty)
     with progress(10.0, quiet, stream=stream) as bar:
         for t in (0.0, 2.5, 10.0, 12.0):
             bar.update_to(t)

@@ -12,13 +12,10 @@ import sys
 import numpy as np
 import pytest
 import xarray as xr
-from scenes import silicone_scene
+from scenes import TINY
 
 import missions
 from missions import cli
-
-TINY = silicone_scene("tiny", "1 s", (2, 1, 1), output_interval="0.25 s",
-                      rest='[[schedule]]\nkind = "inflate"\nduration = "1 s"\n')
 
 
 @pytest.fixture(scope="module")

@@ -17,16 +17,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
-from scenes import silicone_scene
+from scenes import TINY
 
 import missions
 from missions.output import destination
 from missions.output.dataset import write_dataset
 from missions.output.destination import RefusedPath, WriteFailed
-
-#: Two silicone cells inflated in 1 s, five samples: about the cheapest run there is.
-TINY = silicone_scene("tiny", "1 s", (2, 1, 1), output_interval="0.25 s",
-                      rest='[[schedule]]\nkind = "inflate"\nduration = "1 s"\n')
 
 
 @pytest.fixture(scope="module")

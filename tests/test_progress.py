@@ -7,24 +7,9 @@ import sys
 import types
 
 import pytest
+from helpers import RecordingStream
 
 from missions.simulate import progress as progress_module
-
-
-class _Stream:
-    """A stderr stand-in that records what is written and says whether it is a terminal."""
-
-    def __init__(self, tty):
-        self.tty, self.text = tty, ""
-
-    def isatty(self):
-        return self.tty
-
-    def write(self, text):
-        self.text += text
-
-    def flush(self):
-        pass
 
 
 def _walk(bar):
@@ -43,7 +28,7 @@ def _fake_ipython(monkeypatch, kernel):
 def test_off_a_kernel_the_default_stream_draws_only_on_a_terminal(monkeypatch, tty, drawn):
     # The CLI's behaviour, unchanged: stderr piped to a file or CI log -> no bar at all.
     monkeypatch.delitem(sys.modules, "IPython", raising=False)
-    stream = _Stream(tty)
+    stream = RecordingStream(tty)
     monkeypatch.setattr(sys, "stderr", stream)
     with progress_module.progress(10.0) as bar:
         _walk(bar)
@@ -53,7 +38,7 @@ def test_off_a_kernel_the_default_stream_draws_only_on_a_terminal(monkeypatch, t
 def test_terminal_ipython_is_not_a_kernel(monkeypatch):
     _fake_ipython(monkeypatch, kernel=False)
     assert progress_module.in_jupyter_kernel() is False
-    stream = _Stream(False)
+    stream = RecordingStream(False)
     monkeypatch.setattr(sys, "stderr", stream)
     with progress_module.progress(10.0) as bar:
         _walk(bar)
@@ -65,7 +50,7 @@ def test_in_a_kernel_the_bar_is_drawn_although_stderr_is_no_terminal(monkeypatch
     # tqdm.auto falls back to the text bar here (no ipykernel.zmqshell loaded), on stderr.
     _fake_ipython(monkeypatch, kernel=True)
     assert progress_module.in_jupyter_kernel() is True
-    stream = _Stream(False)
+    stream = RecordingStream(False)
     monkeypatch.setattr(sys, "stderr", stream)
     with progress_module.progress(10.0, quiet) as bar:
         _walk(bar)
