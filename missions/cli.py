@@ -77,17 +77,9 @@ def _cmd_check(args: argparse.Namespace) -> int:
 
 
 def _default_output(scene: Scene) -> str:
-    """``NAME.nc`` in the working folder; a scene name that would steer it elsewhere is refused."""
-    from pathlib import Path
-
-    from missions.scenario.errors import ScenarioError
-
-    name = f"{scene.name}.nc"
-    if Path(name).name != name or scene.name in (".", ".."):
-        raise ScenarioError(scene.path, ("scene", "name"), f"expected a name without folders "
-                            f"(the default dataset is NAME.nc in the working folder); found "
-                            f"{scene.name!r} (give -o PATH to write elsewhere)")
-    return name
+    """``NAME.nc`` in the working folder (the schema keeps the scene name one plain file-name
+    part: :class:`missions.scenario.text_fields.SceneName`)."""
+    return f"{scene.name}.nc"
 
 
 def _ask_where(message: str, path: Path) -> str | None:
