@@ -91,7 +91,9 @@ def test_flight_panels_overlay_both_scenes_with_the_shadow_shaded(flights):
 def test_report_holds_the_compute_cost_and_the_flight_figure(flights, page):
     """The cost table of the Markdown report: wall per simulated second = the run's last
     wall_time / 50 s (to the 4 digits printed), the shape-control cycles as the overrides
-    set them (2 and 1), and the ratio of the controlled run to the passive one."""
+    set them (2 and 1), and the ratio of the controlled run to the passive one (the printed
+figures' quotient to the 3 digits printed: an exact comparison, whatever the machine's
+wall times)."""
     _, parser = page
     assert parser.external == []
     assert parser.headings[:3] == ["Headline", "Compute cost", "Scenario fields that differ"]
@@ -111,7 +113,8 @@ def test_report_holds_the_compute_cost_and_the_flight_figure(flights, page):
     assert rows["shape-control cycles"] == ["2", "1"]
     ratio = next(v for k, v in rows.items() if k.startswith("wall per simulated second ÷ "
                                                             "apophis_concentrator_passive"))
-    assert float(ratio[0]) == pytest.approx(walls[0] / walls[1], rel=2e-3)
+    # run_cost divides the printed per-second figures and prints 3 significant digits
+    assert ratio[0] == f"{per_second[0] / per_second[1]:.3g}"
     assert ratio[1] == "1"
 
 
