@@ -3,7 +3,8 @@
 project's value, the scene and command that give it, the difference and a verdict; then the
 figures other pages quote (:mod:`benchmarks.thesis_quoted`).
 
-    python benchmarks/thesis_table.py [--expensive] [--datasets DIR] [--keep DIR] [--output PATH]
+    python benchmarks/thesis_table.py [--expensive] [--datasets DIR] [--keep DIR]
+                                       [--output PATH [--force]]
 
 Without ``--expensive`` only the cheap rows (scenes of a few seconds, and the code's own
 formulas) are computed, and the expensive rows are carried over from the file already
@@ -37,6 +38,8 @@ PAGE = ROOT / "docs" / "thesis.md"
 HEADER = ("| id | thesis | quantity | unit | thesis value | project | scene, command | difference "
           "| verdict | reason |")
 QUOTED_HEADER = "| id | quoted in | quantity | unit | value | scene, command |"
+#: The page's first line: an existing ``--output`` is replaced only if it begins so.
+TITLE = "# The thesis, result by result"
 
 
 def fmt(value: float) -> str:
@@ -103,7 +106,7 @@ def page(rows: Sequence[str], quoted: Sequence[str]) -> str:
     verdicts = [re.split(r"(?<!\\) \| ", row)[8] for row in rows]
     tally = ", ".join(f"{verdicts.count(v)} {v}" for v in ("reproduced", "differs-explained",
                                                           "not modelled"))
-    return f"""# The thesis, result by result
+    return f"""{TITLE}
 
 Every numbered result of chapters 3 and 4 of the thesis (T. Sinn, *Smart Deployable Space
 Structures*, PhD thesis, University of Strathclyde, 2016: each figure, table, equation and
@@ -143,7 +146,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--datasets", type=Path, help="read DIR/<scene>.nc instead of running")
     parser.add_argument("--keep", type=Path, help="keep the datasets written in DIR")
     parser.add_argument("--output", type=Path, default=PAGE, help="the page (default docs/thesis.md)")
+    parser.add_argument("--force", action="store_true",
+                        help="write over an --output that is not a thesis table page")
     args = parser.parse_args(argv)
+    from missions.output.destination import RefusedPath, destination, write_text
+
+    try:                                   # checked before the runs: never over a foreign file
+        target = destination(args.output, force=args.force, recognise=lambda p: p.read_text(
+            encoding="utf-8", errors="replace").startswith(TITLE), what="a thesis table page")
+    except RefusedPath as error:
+        print(f"thesis_table: {error}", file=sys.stderr)
+        return 2
     from benchmarks.thesis_chapter3 import ROWS as CHAPTER3
     from benchmarks.thesis_chapter4 import ROWS as CHAPTER4
     from benchmarks.thesis_quoted import QUOTED
@@ -170,8 +183,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 quoted.append(line(q.key, q.page, q.quantity, q.unit, fmt(q.measure(runs)),
                                    f"{q.scene}: {q.how}"))
                 print(quoted[-1], flush=True)
-    args.output.write_text(page(rows, quoted))
-    print(f"wrote {args.output}")
+    write_text(target, page(rows, quoted))
+    print(f"wrote {target}")
     return 0
 
 

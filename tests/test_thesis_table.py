@@ -142,3 +142,16 @@ def test_the_two_body_sun_error_quoted_in_datasets_and_scene_is_the_generated_on
                         r"elements \(SRP ([\d.]+) % low, direction ([\d.]+) mrad off"), toml)
     assert m, "apophis_flyby_physical.toml: the two-body Sun's error"
     assert [float(v) for v in m.groups()] == pytest.approx(printed[2:], abs=0.05)
+
+
+def test_the_generator_refuses_a_foreign_output_before_running(tmp_path):
+    """``--output`` over a file that is not a thesis page is refused in one line, exit 2, the
+    file unchanged, before any scene runs (docs/faults.md: never over a file not ours)."""
+    foreign = tmp_path / "notes.md"
+    foreign.write_text("my notes\n")
+    done = subprocess.run([sys.executable, "benchmarks/thesis_table.py", "--output", str(foreign)],
+                          cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2 and done.stdout == ""
+    assert done.stderr.splitlines() == [f"thesis_table: {foreign}: exists and is not a thesis table "
+                                        "page; give --force to overwrite it, or another name"]
+    assert foreign.read_text() == "my notes\n"
