@@ -311,7 +311,7 @@ class OrbitSimulation(StructureSimulation):
                 "orbit_integrator": self.coupling.orbit.integrator,
                 "coupling": f"staggered, {self.coupling.scheme} COM force per interval",
                 "load_updates": self.coupling.load_updates,
-                **({} if sun is None else {"sun": orbit_scene.sun_description(sun)})}
+                **({} if sun is None else {"sun": orbit_scene.sun_description(sun, self.scene.epoch)})}
 
     def run(self, recorder: Recorder, on_progress: OnProgress = lambda t: None) -> None:
         """The structure's run (:meth:`StructureSimulation.run`); then the located shadow
