@@ -15,6 +15,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.integrate import quad
 
+from benchmarks.edge_effect import measured
 from benchmarks.thesis_runs import (
     Measured,
     Row,
@@ -80,14 +81,12 @@ def valve(runs: Runs, architecture: str, field: str) -> float:
     return float(runs("valve_colony")[field].sel(architecture=architecture))
 
 
-def edge_effect(runs: Runs) -> float:
-    """Border over centre cell radius of inflate_sheet's bottom layer when the inflation is over."""
-    ds = runs("inflate_sheet")
-    t = np.asarray(ds.elapsed_time.values, float)
-    r = np.asarray(ds.cell_radius.values[np.searchsorted(t, 50.0)])
-    ijk = np.asarray(ds.cell_index.values)
-    return float(r[(ijk[:, 0] == 0) & (ijk[:, 1] == 5) & (ijk[:, 2] == 0)][0]
-                 / r[(ijk[:, 0] == 5) & (ijk[:, 1] == 5) & (ijk[:, 2] == 0)][0])
+def edge_effect(runs: Runs) -> Measured:
+    """Border ÷ centre cell height of inflate_sheet's structure solved statically at its gas at
+    50 s (benchmarks/edge_effect.py), and the thesis's nodal-force model's on the same lattice."""
+    ratios = measured()
+    return ratios["project"].height, {"thesis": ratios["thesis"].height,
+                                      "single": ratios["single walls"].height}
 
 
 def com_deviation(runs: Runs, scene: str) -> float:
@@ -214,12 +213,17 @@ ROWS: tuple[Row, ...] = (
     Row("3-28", "Fig. 3-28, §3.3.3", "nodes of the 11×11×2 array", "nodes", 432.0, "432", "inflate_sheet",
         "`missions run inflate_sheet`: size of `node`",
         lambda runs: float(runs("inflate_sheet").sizes["node"]), expensive=True),
-    Row("3-27", "Fig. 3-27", "border ÷ centre cell radius after inflation", "", None,
+    Row("3-27", "Fig. 3-27", "border ÷ centre cell height after inflation", "", None,
         "border cells smaller (curved edge)", "inflate_sheet",
-        "`missions run inflate_sheet`: `cell_radius` of cell (0, 5, 0) ÷ (5, 5, 0) at 50 s", edge_effect,
-        "every cell holds the same gas at the same set pressure, so every cell has the same size; "
-        "the thesis's smaller border cells come from its shared walls (issue 21 §2, open)",
-        expensive=True),
+        "`python benchmarks/edge_effect.py`: height of cell (0, 5, ·) ÷ (5, 5, ·), the scene's "
+        "structure solved statically from stowed at its gas at 50 s", edge_effect,
+        "the thesis's loads (Eq. 3-40 summed at shared nodes, Eq. 3-41: a shared wall's cancel, the "
+        "rest is π/2 (r/r_o)³ × the pressure on the outer faces) against one wall's beam on every "
+        "edge, whatever the cells sharing it, give {thesis:.3f} on this lattice; the same loads on "
+        "each cell's own 12 beams give 1, as our gas model does (each cell's own wall at the rest "
+        "length 2 r_o of its gas: equal gas, equal cells); one shared wall of the outer walls' "
+        "thickness, counted once, would give {single:.3f} "
+        "(docs/modelling.md#edge-effect-of-shared-walls-fig-3-27)"),
     Row("3-34c", "Fig. 3-34", "initial z error, centre cell (zero-mean, % of range)", "%", 39.4, "+39.4 %",
         "sphere_control", "`missions run sphere_control`: `control_error_percent[0]`, top layer",
         lambda runs: initial_error_thesis_convention(runs("sphere_control"), "centre"),
