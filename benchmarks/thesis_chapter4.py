@@ -6,12 +6,22 @@ from __future__ import annotations
 
 import numpy as np
 
+from benchmarks.pattern_focus_calibration import (
+    CALIBRATED_AMOUNT,
+    CIRCLE,
+    CROSS,
+    THESIS_RATIO_RADIUS,
+    amount_overrides,
+    exponent,
+    focus,
+    scene_amount,
+    swing,
+)
 from benchmarks.thesis_chapter3 import com_deviation, isede, valve
 from benchmarks.thesis_runs import (
     Measured,
     Row,
     Runs,
-    best_normal_focus,
     extent,
     final_error_largest,
     initial_error_thesis_convention,
@@ -19,7 +29,6 @@ from benchmarks.thesis_runs import (
     optics_at,
     shadow_times,
 )
-from missions.output.optics import dataset_optics
 from missions.output.report import orbit_period
 from missions.scenario.loading import load_scene
 from missions.simulate import orbit_scene
@@ -41,12 +50,25 @@ _TABLE3 = ("the thesis's stroke and unit are not stated (we assume a 10 % stroke
 
 def pattern_focus(runs: Runs, scene: str, radius: bool) -> Measured:
     """The normals' least-RMS plane [m] of a pattern scene's final shape, or its largest radius
-    there, with the cross's over the circle's largest and RMS radii."""
-    cross, circle = (best_normal_focus(runs(name)) for name in ("pattern_cross", "pattern_circle"))
-    rms = [float(dataset_optics(runs(name))["normal_best_focus_rms"])
-           for name in ("pattern_cross", "pattern_circle")]
-    value = best_normal_focus(runs(scene))[1 if radius else 0]
-    return value, {"largest": cross[1] / circle[1], "rms": rms[0] / rms[1]}
+    there; the facts: the cross's over the circle's largest and RMS radii, and both patterns at
+    the pump fraction calibrated on the cross (benchmarks/pattern_focus_calibration.py): the
+    distances, the exponent of d ∝ a^p, the largest radii, and the circle of the thesis's ratio."""
+    cross, circle = (focus(runs(name)) for name in (CROSS, CIRCLE))
+    cal = {name: focus(runs(name, amount_overrides(CALIBRATED_AMOUNT))) for name in (CROSS, CIRCLE)}
+    wide = focus(runs(CIRCLE, amount_overrides(CALIBRATED_AMOUNT, THESIS_RATIO_RADIUS)))
+    a = scene_amount(CROSS)
+    value = (circle if scene == CIRCLE else cross)["largest" if radius else "distance"]
+    return value, {
+        "largest": cross["largest"] / circle["largest"], "rms": cross["rms"] / circle["rms"],
+        "scene_amount": a, "amount": CALIBRATED_AMOUNT, "cal_cross": cal[CROSS]["distance"],
+        "exponent": exponent(a, cross["distance"], CALIBRATED_AMOUNT, cal[CROSS]["distance"]),
+        "cal_circle": cal[CIRCLE]["distance"], "cal_circle_diff": cal[CIRCLE]["distance"] / 5.2 - 1.0,
+        "ratio": cal[CIRCLE]["distance"] / cal[CROSS]["distance"],
+        "scene_ratio": circle["distance"] / cross["distance"],
+        "shape_exponent": cross["shape_exponent"], **{f"swing_{k}": v for k, v in swing(runs(CROSS)).items()},
+        "cal_spot_cross": cal[CROSS]["largest"], "cal_minmax_cross": cal[CROSS]["minmax"],
+        "cal_spot_circle": cal[CIRCLE]["largest"], "wide_radius": THESIS_RATIO_RADIUS,
+        "wide_ratio": wide["distance"] / cal[CROSS]["distance"], "wide_spot": wide["largest"]}
 
 
 def sam_flat_diameter(runs: Runs) -> float:
@@ -167,20 +189,35 @@ ROWS: tuple[Row, ...] = (
         "pattern_cross", "`missions run pattern_cross`: `normal_best_focus_distance` of the last sample "
         "(`python -m missions.output.optics pattern_cross.nc`)",
         lambda runs: pattern_focus(runs, "pattern_cross", False),
-        "the pump fraction and the cell material are ours (the thesis gives neither): the focal "
-        "distance scales with the curvature they give (issue 21 §2, open)", expensive=True),
+        "calibrated (`python benchmarks/pattern_focus_calibration.py`): the thesis gives no pump "
+        "fraction; ours is {scene_amount:g} and d ∝ a^{exponent:.2f} (measured; the same shape curved "
+        "more gives a^{shape_exponent:.2f}, the normal lines' own geometry): a = {amount:g} puts the "
+        "cross at {cal_cross:.3f} m", expensive=True),
     Row("4-14ar", "Fig. 4-14a", "cross pattern: spot radius there", "m", 0.5, "~0.5 m", "pattern_cross",
         "the same: largest normal-line radius on that plane",
-        lambda runs: pattern_focus(runs, "pattern_cross", True), "as the distance", expensive=True),
+        lambda runs: pattern_focus(runs, "pattern_cross", True),
+        "the calibration does not move the spot ({cal_spot_cross:.3f} m at a = {amount:g}; to first "
+        "order it is the shape's departure from a sphere, not its curvature), nor does the "
+        "scene's oscillation ({swing_largest_min:.3f}–{swing_largest_max:.3f} m over the last 20 s, "
+        "while the plane swings {swing_distance_min:.2f}–{swing_distance_max:.2f} m); the plane of "
+        "least largest radius gives "
+        "{cal_minmax_cross:.3f} m: the thesis's dots spread wider by every measure of ours, and "
+        "Fig. 4-14 states none", expensive=True),
     Row("4-14b", "Fig. 4-14b", "circle pattern: least focal area, distance", "m", 5.2, "5.2 m",
         "pattern_circle", "`missions run pattern_circle`: `normal_best_focus_distance` of the last sample",
         lambda runs: pattern_focus(runs, "pattern_circle", False),
-        "as the cross; both put the circle's focus further out", expensive=True),
+        "at the cross's calibrated a = {amount:g} the circle lands at {cal_circle:.2f} m "
+        "({cal_circle_diff:+.1%}): the ratio circle/cross, {ratio:.3f} ({scene_ratio:.3f} at a = "
+        "{scene_amount:g}; thesis 1.13), does not follow the calibration but the patterns' fall-off, "
+        "which the thesis draws (Fig. 4-12) without weights: a circle reaching zero at {wide_radius:g} "
+        "cells (ours 9.19) gives {wide_ratio:.3f}", expensive=True),
     Row("4-14br", "Fig. 4-14b", "circle pattern: spot radius there", "m", 0.7, "~0.7 m", "pattern_circle",
         "the same: largest normal-line radius on that plane",
         lambda runs: pattern_focus(runs, "pattern_circle", True),
-        "as the cross; the ranking agrees by the largest radius (the cross's spot {largest:.2f} of the "
-        "circle's, the thesis's 0.5/0.7 = 0.71) and is a tie by RMS ({rms:.3f})", expensive=True),
+        "as the cross's spot ({cal_spot_circle:.3f} m at a = {amount:g}); the ranking agrees by the "
+        "largest radius (the cross's spot {largest:.2f} of the circle's, the thesis's 0.5/0.7 = 0.71) "
+        "and is a tie by RMS ({rms:.3f}); the circle of the thesis's distance ratio has a spot of "
+        "{wide_spot:.3f} m, below the cross's, so no fall-off matches both", expensive=True),
     Row("4.2.2d", "§4.2.2", "diameter of the 9×9×2 dish", "m", 3.0, "roughly 3 m", "paraboloid_fd066",
         "`missions run paraboloid_fd066`: x extent of the nodes, first sample",
         lambda runs: extent(runs("paraboloid_fd066"), 0), "'roughly': within 5 %", expensive=True),
