@@ -83,6 +83,7 @@ import scipy.sparse as sp
 from numpy.typing import NDArray
 
 from .axis_mass import (
+    TRANSLATIONAL_LUMPING,
     AxisMassCoefficients,
     axis_mass_blocks,
     axis_mass_coefficients,
@@ -90,7 +91,12 @@ from .axis_mass import (
     axis_mass_velocity_terms,
 )
 from .beams import SectionProperties, consistent_mass, lumped_mass
-from .mass_kernel import axis_mass_blocks_kernel, axis_mass_kernel, lumped_nodal_sums
+from .mass_kernel import (
+    axis_mass_blocks_kernel,
+    axis_mass_kernel,
+    edge_axis_mass_coefficients,
+    lumped_nodal_sums,
+)
 
 if TYPE_CHECKING:
     from .model import StructuralModel
@@ -145,11 +151,22 @@ class CorotationalMass(MassModel):
         self._cache: tuple[SectionProperties, AxisMassCoefficients] | None = None
 
     def _coefficients(self, p: SectionProperties) -> AxisMassCoefficients:
-        """Per-edge coefficients (sum over parallel elements), cached per sections object."""
-        if self._cache is None or self._cache[0] is not p:
-            alpha, beta, gamma = (self._model._sum_over_edges(c) for c in axis_mass_coefficients(p))
-            self._cache = (p, (alpha, beta, gamma))
-        return self._cache[1]
+        """Per-edge coefficients (sum over parallel elements), cached for the sections object
+        and for sections with the same masses, rest lengths, ``J`` and ``A`` (a provider
+        that caches one time builds a new object when asked again at a time it left: the
+        gas work's and rest-length rates' neighbouring times, docs/performance.md)."""
+        cached = self._cache
+        if cached is None or (cached[0] is not p and not _same_mass_inputs(cached[0], p)):
+            coefficients = self._edge_coefficients(p)
+        else:
+            coefficients = cached[1]
+        self._cache = (p, coefficients)
+        return coefficients
+
+    def _edge_coefficients(self, p: SectionProperties) -> AxisMassCoefficients:
+        """Per-edge coefficients: :func:`axis_mass_coefficients` summed over parallel elements."""
+        alpha, beta, gamma = (self._model._sum_over_edges(c) for c in axis_mass_coefficients(p))
+        return alpha, beta, gamma
 
     def _axes(self, x: FloatArray) -> tuple[FloatArray, FloatArray]:
         """Unit chords (E, 3) and chord lengths (E,) (m) of the edges at node positions ``x``."""
@@ -184,6 +201,15 @@ class CorotationalMass(MassModel):
 class CompiledCorotationalMass(CorotationalMass):
     """:class:`CorotationalMass` through the compiled loops of
     :mod:`structure.mechanics.mass_kernel`."""
+
+    def _edge_coefficients(self, p: SectionProperties) -> AxisMassCoefficients:
+        """Per-edge coefficients in one compiled pass over the elements
+        (:func:`structure.mechanics.mass_kernel.edge_axis_mass_coefficients`, the same numbers)."""
+        model = self._model
+        alpha, beta, gamma = (np.zeros((len(model._edge_nodes), 4, 4)) for _ in range(3))
+        edge_axis_mass_coefficients(p.mass, p.L0, p.J, p.A, model._edge_of, TRANSLATIONAL_LUMPING, True,
+                                    alpha, beta, gamma)
+        return alpha, beta, gamma
 
     def matrix(self, p: SectionProperties, x: FloatArray) -> sp.csr_matrix:
         """``M(r)`` at the chords of ``x``, assembled: the blocks in one compiled loop."""
@@ -281,6 +307,12 @@ class InitialAxesConsistentMass(_ConstantMass):
             T[:, 3 * k:3 * k + 3, 3 * k:3 * k + 3] = R0T
         Me = np.einsum("eji,ejk,ekl->eil", T, consistent_mass(p), T, optimize=True)
         return self._model.pattern.assemble_matrix(self._model._sum_over_edges(Me))
+
+
+def _same_mass_inputs(p: SectionProperties, q: SectionProperties) -> bool:
+    """Whether ``p`` and ``q`` have equal masses, rest lengths, ``J`` and ``A``: the inputs of
+    :func:`axis_mass_coefficients`."""
+    return all(np.array_equal(getattr(p, name), getattr(q, name)) for name in ("mass", "L0", "J", "A"))
 
 
 #: Mass models by name, in their vectorised implementations (kernel ``"numpy"``).

@@ -1,6 +1,6 @@
-"""Compiled loops (Numba) of the mass models: the corotational mass's element blocks and its
-matrix-free inertia ``M(r) w + g(v)`` summed at the nodes, the lumped diagonal, and the nodal
-mass shares ``Σ m_e/2``.
+"""Compiled loops (Numba) of the mass models: the corotational mass's coefficients per edge,
+its element blocks and its matrix-free inertia ``M(r) w + g(v)`` summed at the nodes, the
+lumped diagonal, and the nodal mass shares ``Σ m_e/2``.
 
 The same equations, term by term, as the vectorised functions of
 :mod:`structure.mechanics.axis_mass` and :func:`structure.mechanics.beams.lumped_mass`
@@ -28,6 +28,55 @@ def _edge_axes(x: FloatArray, a: int, b: int, r: FloatArray) -> float:
     for k in range(3):
         r[k] = r[k] / length
     return length
+
+
+@njit(cache=True, error_model="numpy")
+def edge_axis_mass_coefficients(mass: FloatArray, L0: FloatArray, J: FloatArray, A: FloatArray,
+                                edge_of: IntArray, lumping: float, nodal_first_moment: bool,
+                                alpha: FloatArray, beta: FloatArray, gamma: FloatArray) -> None:
+    """Compiled :func:`~structure.mechanics.axis_mass.axis_mass_coefficients` of the elements
+    (``mass`` kg, ``L0`` m, ``J``, ``A``), summed over the elements of each edge
+    (``edge_of`` (e,)) into ``alpha``, ``beta``, ``gamma`` (E, 4, 4; zeroed): the same
+    products in the same order, added in element order as the row sums they replace
+    (:meth:`~structure.mechanics.kernels.Kernel.sum_rows`), so equal to the last bit,
+    without the (e, 4, 4) temporaries of the vectorised path."""
+    mu = lumping
+    trans_aa = (1 - mu) * 13 / 35 + mu * 0.5
+    trans_ab = (1 - mu) * 9 / 70
+    axial_aa = (1 - mu) / 3 + mu * 0.5
+    axial_ab = (1 - mu) / 6
+    third, sixth = 1 / 3, 1 / 6
+    for e in range(mass.shape[0]):
+        g = edge_of[e]
+        m, L = mass[e], L0[e]
+        r2 = J[e] / A[e]
+        # translations: transverse α, axial α + β
+        t_aa, t_ab = m * trans_aa, m * trans_ab
+        a_aa, a_ab = m * (axial_aa - trans_aa), m * (axial_ab - trans_ab)
+        for i, j in ((0, 0), (2, 2)):
+            alpha[g, i, j] += t_aa
+            beta[g, i, j] += a_aa
+        for i, j in ((0, 2), (2, 0)):
+            alpha[g, i, j] += t_ab
+            beta[g, i, j] += a_ab
+        # rotations: bending α, torsion α + β
+        L2 = L * L
+        bend_aa, bend_ab = m * L2 / 105, -(1 - mu) * m * L2 / 140
+        tor_aa, tor_ab = m * r2 * third - bend_aa, m * r2 * sixth - bend_ab
+        for i, j in ((1, 1), (3, 3)):
+            alpha[g, i, j] += bend_aa
+            beta[g, i, j] += tor_aa
+        for i, j in ((1, 3), (3, 1)):
+            alpha[g, i, j] += bend_ab
+            beta[g, i, j] += tor_ab
+        # translation-rotation coupling, with the nodal first moment lumped
+        c = (1 - mu) * m * L * 11 / 210
+        d = (1 - mu) * m * L * 13 / 420
+        if nodal_first_moment:
+            c, d = (c - d) / 2, -(c - d) / 2
+        for i, j, s in ((0, 1, -c), (2, 3, c), (0, 3, d), (1, 2, d)):
+            gamma[g, i, j] += s
+            gamma[g, j, i] += -s
 
 
 @njit(cache=True, error_model="numpy")

@@ -67,10 +67,10 @@ class State:
 class Evaluation:
     """Internal force (elastic + stiffness damping), optional tangents, energies.
 
-    ``strain_energy`` (J); ``damping_power`` ``beta ėᵀ K_l ė`` (W) dissipated by the stiffness
-    damping on the elastic rate ``ė = B v - ṡ e_1``; with damping, per edge ``elastic_rate``
-    ``ė`` (E, 7), the local ``damping_force`` (E, 7) and ``rest_rate`` ``ṡ`` (E,; ``None``
-    where none changes) for the energy account (docs/modelling.md#energy-balance).
+    ``strain_energy`` (J) of the edge ``deformation`` (E, 7; chord length first); ``damping_power``
+    ``beta ėᵀ K_l ė`` (W) of the stiffness damping on the elastic rate ``ė = B v - ṡ e_1``; with
+    damping, per edge ``elastic_rate`` ``ė`` (E, 7), the local ``damping_force`` (E, 7) and ``rest_rate``
+    ``ṡ`` (E,; ``None``: none changes), for the energy account (docs/modelling.md#energy-balance).
     """
 
     f_int: FloatArray
@@ -81,6 +81,7 @@ class Evaluation:
     elastic_rate: FloatArray | None = None
     damping_force: FloatArray | None = None
     rest_rate: FloatArray | None = None
+    deformation: FloatArray | None = None
 
 
 class StructuralModel:
@@ -322,7 +323,7 @@ class StructuralModel:
                 Km = Km + Kg
             K = self.pattern.assemble_matrix(Km)
         return Evaluation(f, K, C, self._strain_energy(p, kin.d, f_local, kl_e00), power,
-                          rate, f_damp, rest_rate)
+                          rate, f_damp, rest_rate, kin.d)
 
     def _evaluate_compiled(self, p: SectionProperties, state: State, tangent: bool, geometric: str,
                            kl_e00: FloatArray, kl: FloatArray, ea: FloatArray,
@@ -354,7 +355,7 @@ class StructuralModel:
             del damping
             K = self.pattern.assemble_matrix(stiffness)
         return Evaluation(f, K, C, self._strain_energy(p, d, f_local, kl_e00), float(power),
-                          *((rate, f_damp, rest_rate) if self.beta else (None, None, None)))
+                          *((rate, f_damp, rest_rate, d) if self.beta else (None, None, None, d)))
 
     def _edge_stiffness(self, p: SectionProperties) -> EdgeStiffness:
         """``(k_00 per element, K_l per edge, Σ EA per edge)``, cached per sections object:

@@ -54,8 +54,10 @@ class EquationOfMotion:
         return r
 
     def external_power(self, state: State) -> float:
-        """``f_extᵀ v`` (W) of the last residual's loads and the velocities of ``state``."""
-        return float(self.external @ state.v.ravel())
+        """``f_extᵀ v`` (W) of the last residual's loads and the velocities of ``state``, summed
+        without BLAS (its threads wait on the solver's on a shared machine: 7 ms CPU a call at
+        31,752 DOF, docs/performance.md)."""
+        return float(np.einsum("i,i->", self.external, state.v.ravel()))
 
     def trial(self, state: State, dq: Vector, v1: Vector) -> State:
         """``state`` displaced by ``dq`` (n*6), with the velocities ``v1`` (n*6; a view of it)."""
