@@ -20,12 +20,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from astropy import constants as _const
-
+from .constants import G as G  # re-exported: G is part of this module's vocabulary
 from .errors import InvalidInput, UnknownChoice
-
-#: Newtonian constant of gravitation (m³ kg⁻¹ s⁻²), from astropy (CODATA).
-G = float(_const.G.si.value)
 
 
 @dataclass(frozen=True)

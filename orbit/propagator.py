@@ -24,9 +24,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
-import rebound
 from numpy.typing import ArrayLike, NDArray
-from rebound.simulation import AFF as _ForceCallback
 
 from .bodies import Body, G
 from .errors import InvalidInput, OrbitError, UnknownChoice
@@ -153,6 +151,8 @@ class ComPropagator:
         self._extra: PiecewiseLinearAcceleration | AccelerationFunction | tuple[float, ...] | None = None
         self._velocity_dependent = False
         self._error: Exception | None = None
+        import rebound  # here, not at module level: only flying scenes import REBOUND
+
         sim = rebound.Simulation()
         sim.G = G
         sim.integrator = name
@@ -191,6 +191,8 @@ class ComPropagator:
     def _install_forces(self) -> None:
         sim = self._sim
         if self._extra is None and not self.j2:
+            from rebound.simulation import AFF as _ForceCallback
+
             sim._additional_forces = _ForceCallback()  # null pointer: no callback at all
             sim.force_is_velocity_dependent = 0
             return

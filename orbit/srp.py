@@ -23,18 +23,18 @@ from __future__ import annotations
 from typing import Any, overload
 
 import numpy as np
-from astropy import constants as _const
 from numba import njit
 from numpy.typing import ArrayLike, NDArray
 
+from .constants import SPEED_OF_LIGHT
 from .errors import InvalidInput
 from .sun import AU
 
 #: Total solar irradiance at 1 au (W/m²), Kopp & Lean 2011, GRL 38, L01706.
 SOLAR_CONSTANT = 1361.0
 
-#: Solar radiation pressure at 1 au (N/m²): P⊙ = S⊙/c, c from astropy (exact SI value).
-SOLAR_PRESSURE_1AU: float = SOLAR_CONSTANT / _const.c.value
+#: Solar radiation pressure at 1 au (N/m²): P⊙ = S⊙/c, c exact (SI).
+SOLAR_PRESSURE_1AU: float = SOLAR_CONSTANT / SPEED_OF_LIGHT
 
 
 @overload

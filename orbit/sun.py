@@ -22,18 +22,16 @@ from __future__ import annotations
 
 import warnings
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from astropy import constants as _const
-from astropy.time import Time
-from erfa import ErfaWarning
 from numpy.typing import ArrayLike, NDArray
 
+from .constants import AU as AU  # re-exported: the ephemeris' length unit
 from .errors import EphemerisRangeError, InvalidInput
 
-#: Astronomical unit (m), IAU 2012 Resolution B2 (astropy).
-AU = float(_const.au.si.value)
+if TYPE_CHECKING:  # astropy is imported where used: only scenes that fly import it
+    from astropy.time import Time
 
 _SECONDS_PER_DAY = 86400.0
 
@@ -45,6 +43,9 @@ def parse_epoch(epoch_iso_utc: str) -> Time:
     "dubious year"; the possible error is a future leap second (1 s), so that
     warning is silenced here and in the conversions of the epoch below.
     """
+    from astropy.time import Time
+    from erfa import ErfaWarning
+
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ErfaWarning)
@@ -96,6 +97,8 @@ class SunEphemeris:
             raise InvalidInput(f"node_spacing must be positive, got {node_spacing!r} s")
         self.epoch_iso_utc = epoch_iso_utc
         self.node_spacing = float(node_spacing)
+        from erfa import ErfaWarning
+
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ErfaWarning)
             tt = epoch.tt
@@ -113,6 +116,9 @@ class SunEphemeris:
     def _check_range(self, jd: float | NDArray[np.float64], what: str) -> None:
         lo, hi = self._jd_range
         if np.any(jd < lo) or np.any(jd > hi):
+            from astropy.time import Time
+            from erfa import ErfaWarning
+
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", ErfaWarning)
                 lo_s = Time(lo, format="jd", scale="tdb").utc.isot[:10]
@@ -223,6 +229,8 @@ class KeplerSun:
             gm * km_per_au**3 / _SECONDS_PER_DAY**2, center=10)
         # ecliptic J2000 -> ICRS, as skyfield's own MPC orbits do (skyfield.data.mpc)
         self._orbit._rotation = inertial_frames["ECLIPJ2000"].T
+        from erfa import ErfaWarning
+
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ErfaWarning)
             tt = epoch.tt

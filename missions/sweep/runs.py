@@ -45,8 +45,11 @@ def run_one(scene_ref: str, overrides: Sequence[str]) -> RunResult:
 
     Any exception is caught and returned as the reason, so one failed run never
     stops the sweep (a run ended early returns its partial dataset)."""
+    import numba
+
     from missions.api import load_scene, record_scene
 
+    numba.set_num_threads(1)   # one thread a worker, as for BLAS: the per-edge loops run serial
     if _stop is not None and _stop.is_set():
         return None, False, NOT_RUN
     try:

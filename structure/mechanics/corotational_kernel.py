@@ -25,14 +25,30 @@ tested against, are declared in :data:`structure.mechanics.kernels.KERNELS`.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
-from numba import njit
+from numba import njit, prange
 from numpy.typing import NDArray
 
 from .beams import deformational_product
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
+
+#: Edges from which the per-edge loops run in parallel, on Numba's threads (their number:
+#: ``NUMBA_NUM_THREADS`` or :func:`numba.set_num_threads`; one thread runs the serial loop):
+#: below it the threads' start and join cost more than they save (measured,
+#: docs/performance.md#import-time-and-the-parallel-kernel).
+PARALLEL_MIN_EDGES = 20_000
+#: Edges per block of the parallel loop: each block has its own scratch and writes only its
+#: own edges' rows, so the blocks need no locks and give the serial loop's numbers bit for bit.
+PARALLEL_BLOCK = 256
+
+
+def runs_in_parallel(n_edges: int) -> bool:
+    """Whether the per-edge loops over ``n_edges`` edges take the parallel (``prange``) path:
+    at least :data:`PARALLEL_MIN_EDGES` edges and more than one Numba thread."""
+    return n_edges >= PARALLEL_MIN_EDGES and numba.get_num_threads() > 1
 
 
 @njit(cache=True, error_model="numpy", inline="always")
@@ -180,7 +196,6 @@ def local_velocity(Rr: FloatArray, v: FloatArray, a: int, b: int, pv: FloatArray
                              + Rr[2, i] * v[node, off + 2])
 
 
-@njit(cache=True, error_model="numpy")
 def edge_forces(x: FloatArray, R: FloatArray, v: FloatArray, edge_nodes: IntArray, frame0: FloatArray,
                 rigidities: FloatArray, ea: FloatArray, beta: float, rest_rate: FloatArray,
                 force: FloatArray, d_out: FloatArray, f_out: FloatArray, rate_out: FloatArray,
@@ -197,6 +212,17 @@ def edge_forces(x: FloatArray, R: FloatArray, v: FloatArray, edge_nodes: IntArra
     ``u_a = Ts⁻ᵀ(θ_a) f_θa``, ``u_b = Ts⁻ᵀ(θ_b) f_θb``,
     ``B̄ᵀ f = (−f_u, 0, 0, 0, u_a, f_u, 0, 0, 0, u_b) − G (u_a + u_b)`` (the blocks of
     ``B̄`` that the tangent loop builds, :mod:`structure.mechanics.corotational_tangent_kernel`)."""
+    loop = _edge_forces_parallel if runs_in_parallel(edge_nodes.shape[0]) else _edge_forces_serial
+    return float(loop(x, R, v, edge_nodes, frame0, rigidities, ea, beta, rest_rate, force, d_out,
+                      f_out, rate_out, damp_out))
+
+
+@njit(cache=True, error_model="numpy")
+def _edge_forces_block(start: int, stop: int, x: FloatArray, R: FloatArray, v: FloatArray,
+                       edge_nodes: IntArray, frame0: FloatArray, rigidities: FloatArray, ea: FloatArray,
+                       beta: float, rest_rate: FloatArray, force: FloatArray, d_out: FloatArray,
+                       f_out: FloatArray, rate_out: FloatArray, damp_out: FloatArray) -> None:
+    """:func:`edge_forces` of the edges ``start`` to ``stop`` (their rows only), with its own scratch."""
     Rr, Ta, Tb, GT, d, work, vec, q_local = edge_geometry_scratch()
     f = np.empty(7)
     rate = np.empty(7)
@@ -204,8 +230,7 @@ def edge_forces(x: FloatArray, R: FloatArray, v: FloatArray, edge_nodes: IntArra
     pv = np.empty(12)
     fl = np.empty(12)
     g = np.empty(3)
-    power = 0.0
-    for e in range(edge_nodes.shape[0]):
+    for e in range(start, stop):
         a, b = edge_nodes[e, 0], edge_nodes[e, 1]
         edge_geometry(x, R, a, b, frame0[e], Rr, Ta, Tb, GT, d, work, vec, q_local)
         k = rigidities[e]
@@ -229,7 +254,6 @@ def edge_forces(x: FloatArray, R: FloatArray, v: FloatArray, edge_nodes: IntArra
             deformational_product(k, rate, k_rate)
             for i in range(7):
                 s = k_rate[i] * beta
-                power += rate[i] * s
                 f[i] += s
                 rate_out[e, i] = rate[i]
                 damp_out[e, i] = s
@@ -249,5 +273,40 @@ def edge_forces(x: FloatArray, R: FloatArray, v: FloatArray, edge_nodes: IntArra
             for i in range(3):
                 force[e, 3 * k + i] = (Rr[i, 0] * fl[3 * k] + Rr[i, 1] * fl[3 * k + 1]
                                        + Rr[i, 2] * fl[3 * k + 2])
+
+
+@njit(cache=True, error_model="numpy")
+def _damping_power(beta: float, rate_out: FloatArray, damp_out: FloatArray) -> float:
+    """``Σ β ėᵀ K_l ė`` (W) of the stored rates and damping forces, summed edge by edge in
+    edge order (the same sum whichever loop filled them)."""
+    power = 0.0
+    if beta != 0.0:
+        for e in range(rate_out.shape[0]):
+            for i in range(7):
+                power += rate_out[e, i] * damp_out[e, i]
     return power
 
+
+@njit(cache=True, error_model="numpy")
+def _edge_forces_serial(x: FloatArray, R: FloatArray, v: FloatArray, edge_nodes: IntArray,
+                        frame0: FloatArray, rigidities: FloatArray, ea: FloatArray, beta: float,
+                        rest_rate: FloatArray, force: FloatArray, d_out: FloatArray, f_out: FloatArray,
+                        rate_out: FloatArray, damp_out: FloatArray) -> float:
+    """:func:`edge_forces` in one loop over the edges."""
+    _edge_forces_block(0, edge_nodes.shape[0], x, R, v, edge_nodes, frame0, rigidities, ea, beta,
+                       rest_rate, force, d_out, f_out, rate_out, damp_out)
+    return _damping_power(beta, rate_out, damp_out)
+
+
+@njit(cache=True, error_model="numpy", parallel=True)
+def _edge_forces_parallel(x: FloatArray, R: FloatArray, v: FloatArray, edge_nodes: IntArray,
+                          frame0: FloatArray, rigidities: FloatArray, ea: FloatArray, beta: float,
+                          rest_rate: FloatArray, force: FloatArray, d_out: FloatArray,
+                          f_out: FloatArray, rate_out: FloatArray, damp_out: FloatArray) -> float:
+    """:func:`edge_forces` over blocks of :data:`PARALLEL_BLOCK` edges on Numba's threads."""
+    n = edge_nodes.shape[0]
+    for block in prange((n + PARALLEL_BLOCK - 1) // PARALLEL_BLOCK):
+        start = block * PARALLEL_BLOCK
+        _edge_forces_block(start, min(n, start + PARALLEL_BLOCK), x, R, v, edge_nodes, frame0,
+                           rigidities, ea, beta, rest_rate, force, d_out, f_out, rate_out, damp_out)
+    return _damping_power(beta, rate_out, damp_out)

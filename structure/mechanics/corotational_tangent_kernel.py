@@ -14,11 +14,18 @@ force loop.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 from numpy.typing import NDArray
 
 from .beams import deformational_product, put_deformational_stiffness
-from .corotational_kernel import edge_geometry, edge_geometry_scratch, local_elastic_forces, local_velocity
+from .corotational_kernel import (
+    PARALLEL_BLOCK,
+    edge_geometry,
+    edge_geometry_scratch,
+    local_elastic_forces,
+    local_velocity,
+    runs_in_parallel,
+)
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -197,7 +204,6 @@ def _add_geometric_tangent(f: FloatArray, d: FloatArray, Ta: FloatArray, Tb: Flo
                                                 + T3[i, 2] * Rr[k, 2])
 
 
-@njit(cache=True, error_model="numpy")
 def edge_tangents(x: FloatArray, R: FloatArray, v: FloatArray, edge_nodes: IntArray, frame0: FloatArray,
                   rigidities: FloatArray, ea: FloatArray, beta: float, damping: FloatArray,
                   stiffness: FloatArray, consistent: bool, damping_weight: float = 0.0,
@@ -218,6 +224,19 @@ def edge_tangents(x: FloatArray, R: FloatArray, v: FloatArray, edge_nodes: IntAr
     :func:`structure.mechanics.corotational_kernel.edge_forces`: its
     geometric stiffness at fixed ``v`` is as large as the elastic one where the structure
     moves fast (docs/modelling.md, "The damping term of the tangent")."""
+    loop = _edge_tangents_parallel if runs_in_parallel(edge_nodes.shape[0]) else _edge_tangents_serial
+    loop(x, R, v, edge_nodes, frame0, rigidities, ea, beta, damping, stiffness, consistent,
+         damping_weight, rest_rate)
+
+
+@njit(cache=True, error_model="numpy")
+def _edge_tangents_block(start: int, stop: int, x: FloatArray, R: FloatArray, v: FloatArray,
+                         edge_nodes: IntArray, frame0: FloatArray, rigidities: FloatArray,
+                         ea: FloatArray, beta: float, damping: FloatArray, stiffness: FloatArray,
+                         consistent: bool, damping_weight: float,
+                         rest_rate: FloatArray | None) -> None:
+    """:func:`edge_tangents` of the edges ``start`` to ``stop`` (their matrices only), with its
+    own scratch."""
     Rr, Ta, Tb, GT, d, work, vec, q_local = edge_geometry_scratch()
     B = np.empty((7, 12))
     Bg = np.empty((7, 12))
@@ -233,7 +252,7 @@ def edge_tangents(x: FloatArray, R: FloatArray, v: FloatArray, edge_nodes: IntAr
     pv = np.empty(12)
     K_l = np.zeros((7, 7))          # its zero entries stay zero
     material_scale = 1.0 + damping_weight * beta
-    for e in range(edge_nodes.shape[0]):
+    for e in range(start, stop):
         a, b = edge_nodes[e, 0], edge_nodes[e, 1]
         length = edge_geometry(x, R, a, b, frame0[e], Rr, Ta, Tb, GT, d, work, vec, q_local)
         r1 = vec[0]
@@ -285,3 +304,28 @@ def edge_tangents(x: FloatArray, R: FloatArray, v: FloatArray, edge_nodes: IntAr
                 f[i] += beta * k_rate[i]
         if consistent or beta != 0.0:
             _add_geometric_tangent(f, d, Ta, Tb, GT, q_local, length, Rr, K, Kl, P, HB, dq, small)
+
+
+@njit(cache=True, error_model="numpy")
+def _edge_tangents_serial(x: FloatArray, R: FloatArray, v: FloatArray, edge_nodes: IntArray,
+                          frame0: FloatArray, rigidities: FloatArray, ea: FloatArray, beta: float,
+                          damping: FloatArray, stiffness: FloatArray, consistent: bool,
+                          damping_weight: float, rest_rate: FloatArray | None) -> None:
+    """:func:`edge_tangents` in one loop over the edges."""
+    _edge_tangents_block(0, edge_nodes.shape[0], x, R, v, edge_nodes, frame0, rigidities, ea, beta,
+                         damping, stiffness, consistent, damping_weight, rest_rate)
+
+
+@njit(cache=True, error_model="numpy", parallel=True)
+def _edge_tangents_parallel(x: FloatArray, R: FloatArray, v: FloatArray, edge_nodes: IntArray,
+                            frame0: FloatArray, rigidities: FloatArray, ea: FloatArray, beta: float,
+                            damping: FloatArray, stiffness: FloatArray, consistent: bool,
+                            damping_weight: float, rest_rate: FloatArray | None) -> None:
+    """:func:`edge_tangents` over blocks of :data:`~structure.mechanics.corotational_kernel.PARALLEL_BLOCK`
+    edges on Numba's threads."""
+    n = edge_nodes.shape[0]
+    for block in prange((n + PARALLEL_BLOCK - 1) // PARALLEL_BLOCK):
+        start = block * PARALLEL_BLOCK
+        _edge_tangents_block(start, min(n, start + PARALLEL_BLOCK), x, R, v, edge_nodes, frame0,
+                             rigidities, ea, beta, damping, stiffness, consistent, damping_weight,
+                             rest_rate)
