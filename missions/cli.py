@@ -5,7 +5,7 @@
 export RUN.nc --vtk DIR [--stride N] | sweep NAME --over KEY=V1|V2 |
 accuracy NAME|FILE [-o TABLE.csv] [--set KEY=VALUE]... [--duration TIME] [--quick]
 [--budget SECONDS] [--com-error LENGTH] [--shape-error LENGTH] | effects NAME|FILE
-[--set KEY=VALUE]... [--duration TIME] [-o OUT.nc]``.
+[--set KEY=VALUE]... [--duration TIME] [--repeats N] [-o OUT.nc]``.
 
 Exit codes: 0 success; 1 the run failed or ended early (the partial dataset is
 still written); 2 bad usage or a bad scenario (one line naming the file and the
@@ -224,14 +224,19 @@ def _cmd_effects(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from missions.output.destination import study_destinations
+    from missions.scenario.errors import ScenarioError
     from missions.studies import effects
 
     def show(line: effects.Line) -> None:
         print(f"  {line.effect.name}: {line.note or 'measured'}", file=sys.stderr, flush=True)
 
+    repeats = effects.REPEATS if args.repeats is None else args.repeats
+    if repeats < 1:
+        raise ScenarioError("--repeats", (), f"expected a number of runs >= 1; found {repeats}")
     if args.output:
         study_destinations(args.output, args.force)
-    budget = effects.run_budget(args.scene, args.overrides, duration=_duration(args), on_line=show)
+    budget = effects.run_budget(args.scene, args.overrides, duration=_duration(args), on_line=show,
+                                repeats=repeats)
     output = args.output or f"{budget.scene_name}_effects.nc"
     effects.write_dataset(budget, output)
     print(effects.format_table(budget))
@@ -247,6 +252,9 @@ def _cmd_doctor(args: argparse.Namespace) -> int:
 
 
 def _parser() -> argparse.ArgumentParser:
+    """The parser of every command.  Help style (tests/test_cli_help.py): lower case, no
+    final period, units named (``e.g. "10 min"``), and every option with a value ends with
+    ``(default: X)`` or ``(required)``."""
     parser = argparse.ArgumentParser(
         prog="missions", description="Mission analysis of inflatable cellular structures.",
         epilog="exit codes: 0 success, 1 run failed (partial dataset written), "
@@ -259,16 +267,16 @@ def _parser() -> argparse.ArgumentParser:
                 scene: str | None = None, **defaults: str) -> argparse.ArgumentParser:
         """The subcommand ``name`` run by ``handler``, with the positional ``scene`` (its
         metavar) if given."""
-        sub = commands.add_parser(name, help=text)
+        sub = commands.add_parser(name, help=text, description=text)
         if scene is not None:
-            sub.add_argument("scene", metavar=scene)
+            sub.add_argument("scene", metavar=scene, help="a built-in scene name or a scenario file")
         sub.set_defaults(handler=handler, **defaults)
         return sub
 
     def add_overrides(sub: argparse.ArgumentParser) -> None:
         sub.add_argument("--set", dest="overrides", action="append", default=[],
-                         metavar="KEY=VALUE",
-                         help='override a field, e.g. --set solver.step="0.05 s" (repeatable)')
+                         metavar="KEY=VALUE", help='override a scenario field, e.g. --set '
+                         'solver.step="0.05 s"; repeatable (default: the scenario\'s values)')
 
     def add_force(sub: argparse.ArgumentParser) -> None:
         sub.add_argument("--force", action="store_true",
@@ -281,13 +289,13 @@ def _parser() -> argparse.ArgumentParser:
 
     sub = command("run", "run a scene and write its dataset", _cmd_run, "NAME|FILE")
     sub.add_argument("-o", "--output", metavar="PATH",
-                     help="dataset path (default [output] path, else NAME.nc)")
+                     help="dataset path (default: the scene's [output] path, else NAME.nc)")
     add_overrides(sub)
     sub.add_argument("--quiet", action="store_true", help="no progress bar")
     add_force(sub)
     sub.add_argument("--max-wall-time", metavar="TIME",
                      help='stop after TIME of computing, e.g. "10 min"; the dataset is kept and '
-                          'marked incomplete (exit 1)')
+                          'marked incomplete, exit 1 (default: no limit)')
 
     def study(name: str, text: str, handler: Callable[[argparse.Namespace], int], output: str,
               output_help: str, duration_help: str) -> argparse.ArgumentParser:
@@ -300,23 +308,26 @@ def _parser() -> argparse.ArgumentParser:
         return sub
 
     sub = study("accuracy", "work-precision study of a scene's solver settings", _cmd_accuracy,
-                "FILE", "dataset (default NAME_accuracy.nc; a .csv name writes a CSV table for a "
-                "structure-only scene); the plot goes beside it as .png",
-                'simulate only the first TIME, e.g. "10 s" (later schedule entries dropped)')
+                "FILE", "dataset, or with a .csv name a CSV table for a structure-only scene; "
+                "the plot goes beside it as .png (default: NAME_accuracy.nc)",
+                'simulate only the first TIME, e.g. "10 s"; later schedule entries dropped '
+                "(default: the whole scene)")
     sub.add_argument("--quick", action="store_true",
                      help="short study, a 5 s budget per run: structure scenes the first 1 s, "
                           "orbit scenes 5 coupling steps, control scenes 3 cycles")
     sub.add_argument("--budget", type=float, metavar="SECONDS",
-                     help="wall-time limit of each run (default 300, --quick 5)")
-    sub.add_argument("--com-error", metavar="LENGTH",
-                     help='orbit scenes: print the cheapest setting within this COM error, e.g. "1 mm"')
-    sub.add_argument("--shape-error", metavar="LENGTH",
-                     help='control scenes: print the cheapest setting within this final shape '
-                          'error, e.g. "1 mm"')
+                     help="wall-time limit of each run in s (default: 300, with --quick 5)")
+    for flag, scenes, what in (("--com-error", "orbit", "COM"), ("--shape-error", "control",
+                                                                 "final shape")):
+        sub.add_argument(flag, metavar="LENGTH", help=f"{scenes} scenes: print the cheapest "
+                         f'setting within this {what} error, e.g. "1 mm" (default: none)')
 
-    study("effects", "effect budget: what each effect changes and costs", _cmd_effects, "OUT.nc",
-          "dataset (default NAME_effects.nc; the plot goes beside it as .png)",
-          'simulate only the first TIME, e.g. "600 s"')
+    sub = study("effects", "effect budget: what each effect changes and costs", _cmd_effects,
+                "OUT.nc", "dataset; the plot goes beside it as .png (default: NAME_effects.nc)",
+                'simulate only the first TIME, e.g. "600 s" (default: the whole scene)')
+    sub.add_argument("--repeats", type=int, metavar="N",   # the default: effects.REPEATS
+                     help="runs of each distinct scene: the wall times are their median, shown "
+                          "with the min-max (default: 3)")
 
     sub = command("report", "orbit-attitude comparison report of datasets", _cmd_dataset_files,
                   module="missions.output.report")
@@ -324,36 +335,40 @@ def _parser() -> argparse.ArgumentParser:
                      help="run datasets, and missions accuracy tables (.csv) to include")
     sub.add_argument("-o", "--output", metavar="PATH",
                      help="write the report here: X.html (self-contained, with figures) or X.md "
-                          "(tables); without -o the Markdown goes to standard output")
+                          "(tables) (default: the Markdown to standard output)")
     add_force(sub)
 
     sub = command("export", "write a dataset as ParaView (VTK) time series", _cmd_dataset_files,
                   module="missions.output.export")
-    sub.add_argument("dataset", metavar="RUN.nc")
+    sub.add_argument("dataset", metavar="RUN.nc", help="a run dataset")
     sub.add_argument("--vtk", required=True, metavar="DIR",
-                     help="directory of the .pvd series and their .vtu files")
+                     help="directory of the .pvd series and their .vtu files (required)")
     sub.add_argument("--stride", type=int, default=1, metavar="N",
-                     help="every N-th time sample (default 1: all)")
+                     help="every N-th time sample (default: %(default)s, all)")
     add_force(sub)
 
     sub = command("sweep", "run a scene over combinations of field values", _cmd_sweep, "NAME|FILE")
     sub.add_argument("--over", action="append", default=[], metavar="KEY=V1|V2|...",
-                     help='values of one field, e.g. --over "solver.tolerance=1 mm|0.1 mm" '
-                          '(repeatable: the runs cover every combination)')
+                     help='values of one field, e.g. --over "solver.tolerance=1 mm|0.1 mm"; '
+                          "repeatable, the runs cover every combination (default: none)")
     sub.add_argument("--samples", type=int, metavar="N",
-                     help="Monte Carlo samples per combination, each with its own seed")
+                     help="number of Monte Carlo samples per combination, each with its own seed "
+                          "(default: none, a grid sweep)")
     sub.add_argument("--seed", type=int, default=0, metavar="S",
-                     help="seed from which the samples' seeds are spawned (default 0)")
+                     help="seed from which the samples' seeds are spawned (default: %(default)s)")
     sub.add_argument("--random", action="append", default=[], metavar="FIELD=VALUE",
                      help='a random field of the samples: attitude_error="1 deg" (normal '
                           'rotation-vector components), srp_spread=0.05 (relative normal '
-                          'spread of the SRP pressure), broken_cells=2 (cells drawn broken)')
-    sub.add_argument("--workers", type=int, metavar="N",
-                     help="worker processes of the local pool or LocalCluster (default one per core)")
+                          'spread of the SRP pressure), broken_cells=2 (cells drawn broken); '
+                          "repeatable (default: none)")
+    sub.add_argument("--workers", type=int, metavar="N", help="worker processes of the "
+                     "local pool or LocalCluster (default: one per core)")
     sub.add_argument("--scheduler", metavar="ADDRESS|local",
                      help="run on a Dask cluster: a scheduler address (tcp://host:8786), or "
-                          "local for a LocalCluster (needs the dask extra)")
-    sub.add_argument("-o", "--output", metavar="DIR", help="directory of the datasets (default sweep/)")
+                          "local for a LocalCluster, with the dask extra (default: a local "
+                          "process pool)")
+    sub.add_argument("-o", "--output", metavar="DIR",
+                     help="directory of the datasets (default: sweep/)")
     add_overrides(sub)
     sub.add_argument("--quiet", action="store_true", help="no line per finished run")
     return parser

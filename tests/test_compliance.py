@@ -38,13 +38,16 @@ def test_compliance_checker_finds_no_high_priority_failure(scene, overrides, tmp
     recommended" on every data variable, but the CF standard-name table has none
     for most of ours (cell gas mass, node position in the structure frame, ...)
     and an invented one would be a CF error: that is the only ACDD finding
-    allowed, and only for variables the registry gives no standard_name."""
+    allowed, and only for variables the registry gives no standard_name, with "units" for
+    an index variable (element_nodes...), which CF gives no units."""
     path = tmp_path / f"{scene}.nc"
     ds = missions.run(scene, overrides=overrides, output=path)
     failures = high_priority_failures(path, tmp_path)
     assert failures["cf:1.11"] == []
     for name, messages in failures["acdd:1.3"]:
         variable = name.split('"')[1]
-        assert messages == ["standard_name"], (name, messages)
+        # ACDD-1.3 also rates units "highly recommended"; an id has none (CF-1.11 §3.1)
+        unitless = ["units"] if VARIABLES[variable].kind == "index" else []
+        assert messages in (["standard_name"], ["standard_name", *unitless]), (name, messages)
         assert VARIABLES[variable].standard_name is None, variable
     assert "face_illumination" in ds or scene != "apophis_flyby"

@@ -68,7 +68,9 @@ def filled_recorder():
 def test_every_registered_variable_has_units_long_name_and_known_dims():
     assert set(variables.COMPONENT_LABELS) <= set(VARIABLES)
     for name, definition in VARIABLES.items():
-        assert definition.units and definition.long_name, name
+        # CF-1.11 §3.1: units of a quantity; none of a label, an index or a flag
+        assert (definition.units is None) == (definition.kind in variables.UNITLESS_KINDS), name
+        assert definition.long_name and (definition.units is None or definition.units), name
         assert all(isinstance(d, str) for d in definition.dims), name
     assert VARIABLES["air_density"].standard_name == "air_density"
     assert VARIABLES["com_position"].frame == "orbit"
@@ -100,7 +102,8 @@ def test_time_units_and_variable_attributes(scene):
     assert ds.time.attrs["units"] == "seconds since 2026-03-20 12:00:00"
     assert ds.time.attrs["calendar"] == "proleptic_gregorian"
     for name, var in ds.variables.items():
-        assert "units" in var.attrs and "long_name" in var.attrs, name
+        assert ("units" in var.attrs) == (VARIABLES[name].units is not None), name
+        assert "long_name" in var.attrs, name
     assert ds.node_position.attrs["frame"] == "structure"
     assert ds.node_position.dims == ("time", "node", "xyz")
     assert list(ds.xyz.values) == ["x", "y", "z"]

@@ -177,9 +177,9 @@ def test_html_report_is_self_contained_with_sections_for_what_the_runs_hold(html
     _, apophis = html_reports["apophis"]
     assert beams.external == [] and apophis.external == []         # nothing to fetch
     assert beams.headings == ["Headline", "Compute cost", "Scenario fields that differ", "Orbit",
-                              "Attitude", "Structure"]              # no SRP, drag, control
+                              "Attitude", "Structure", "Structure animation"]  # no SRP, drag, control
     assert apophis.headings == ["Headline", "Compute cost", "Orbit", "Attitude", "Environment",
-                                "Structure"]
+                                "Structure", "Structure animation"]
     for parser in (beams, apophis):
         for image in _decoded_images(parser.sources):
             assert image.width > 300 and image.height > 150

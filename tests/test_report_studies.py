@@ -69,10 +69,10 @@ def _budget():
           "attitude_change": 1e-3, "final_shape_change": 1e-9}
     lines = [effects.Line(effects.Effect("point gravity", note="required: an [orbit] scene "
                                          "needs gravity")),
-             effects.Line(effects.Effect("SRP", note="not in the scene"), zero, 1.0, 1.0, True,
+             effects.Line(effects.Effect("SRP", note="not in the scene"), zero, (1.0,), (1.0,), True,
                           "not in the scene"),
              effects.Line(effects.Effect("J2", ('effects.gravity="j2"',),
-                                         ('effects.gravity="point"',)), j2, 0.9, 1.2, False)]
+                                         ('effects.gravity="point"',)), j2, (0.9,), (1.2,), False)]
     return effects.Budget(scene, "leo_single_cell", 60.0, 1e-4, 0.2, lines)
 
 

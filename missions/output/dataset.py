@@ -206,7 +206,12 @@ class Recorder:
         import xarray as xr
 
         definition = variable(name)
-        attrs = {"units": definition.units, "long_name": definition.long_name}
+        # no units for a label, an index or a flag (CF §3.1)
+        attrs: dict[str, Any] = {} if definition.units is None else {"units": definition.units}
+        attrs["long_name"] = definition.long_name
+        if definition.flag_meanings is not None:   # CF §3.5
+            attrs.update(flag_values=np.array([0, 1], dtype=array.dtype),
+                         flag_meanings=definition.flag_meanings)
         if definition.frame is not None:
             attrs["frame"] = definition.frame
         if definition.standard_name is not None:

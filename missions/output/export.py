@@ -14,6 +14,12 @@ Every series carries the node fields as point data (every numeric variable over
 ``node``: velocity, mass, and the displacement from the initial lattice).
 
 Points are the node positions in the structure frame (m), as in the dataset.
+
+The ``.pvd`` collection is written here (:func:`write_pvd`, nine lines of XML), kept
+rather than meshio's XDMF time series (issue 23 §4) because
+``meshio.xdmf.TimeSeriesWriter`` writes the points once for every step (each step's
+grid includes the first one's geometry), so a deforming lattice would show frozen,
+and it needs h5py, which the project does not otherwise use; meshio has no PVD writer.
 """
 
 from __future__ import annotations
@@ -65,7 +71,9 @@ def _fields(ds: xr.Dataset, dim: str, index: int) -> dict[str, np.ndarray]:
 
 
 def write_pvd(path: str | os.PathLike[str], entries: Iterable[tuple[float, str]]) -> None:
-    """A ParaView collection file listing ``(time, file name)`` entries."""
+    """A ParaView collection file listing ``(time, file name)`` entries (kept hand-written:
+    meshio has no collection writer, and its XDMF series fixes the geometry; module
+    docstring)."""
     rows = "\n".join(f'    <DataSet timestep="{t!r}" group="" part="0" file={quoteattr(name)}/>'
                      for t, name in entries)
     write_text(path, f'<?xml version="1.0"?>\n{PVD_MARKER} {__version__}: missions export -->\n'

@@ -6,6 +6,16 @@ Every figure function takes ``runs``, a list of ``(label, dataset)`` pairs
 them), and returns a :class:`matplotlib.figure.Figure`, or ``None`` when no run
 holds what it draws. :data:`SECTIONS` lists them by report section. Figures are
 made without pyplot (no global state, no display needed).
+
+The plain time series (energies, surface forces, air density) are xarray's
+``DataArray.plot.line(ax=...)`` against the elapsed time (:func:`_on_time`), the axis
+labels ours (units in parentheses, time in s, min or h). Kept on matplotlib, each for
+one reason: the vector components (:func:`_component_panels`) may draw a note instead
+of a line (:func:`missions.output.plot_style.plot_or_note`); the cell radii shade the
+min–max band (``fill_between``); the face illumination is an image with a scaled time
+extent; the control error maps are per-cell values placed on the (i, j) grid by
+``cell_index``; the deformed shapes are 3D line collections and the focal spots derived
+ray crossings, neither a dataset variable xarray could plot.
 """
 
 from __future__ import annotations
@@ -43,6 +53,12 @@ def elapsed(ds: xr.Dataset) -> np.ndarray:
     if "elapsed_time" in ds.coords:
         return np.asarray(ds.elapsed_time.values, float)
     return np.asarray(ds.time.values, float)
+
+
+def _on_time(da: xr.DataArray, t: np.ndarray) -> xr.DataArray:
+    """``da`` with the coordinate ``elapsed`` (``t``, the time axis's unit) along ``time``,
+    the x of ``da.plot.line(x="elapsed")``."""
+    return da.assign_coords(elapsed=("time", t))
 
 
 def _holding(runs: Runs, *names: str) -> list[tuple[str, xr.Dataset]]:
@@ -109,10 +125,12 @@ def face_illumination(runs: Runs) -> Figure | None:
     return fig
 
 
-def _stacked(runs: Runs, names: Sequence[str], value: Callable[[xr.Dataset, str], np.ndarray],
+def _stacked(runs: Runs, names: Sequence[str],
+             value: Callable[[xr.Dataset, str], xr.DataArray],
              ylabel: Callable[[str], str]) -> Figure | None:
     """One panel per variable of ``names`` the runs hold, runs overlaid: ``value(ds, name)``
-    against time, labelled ``ylabel(name)``; ``None`` when no run holds any."""
+    against time (xarray's line plot), labelled ``ylabel(name)``; ``None`` when no run
+    holds any."""
     held = [n for n in names if _holding(runs, n)]
     if not held:
         return None
@@ -120,8 +138,8 @@ def _stacked(runs: Runs, names: Sequence[str], value: Callable[[xr.Dataset, str]
     fig, axes = _figure(len(held), sharex=True)
     for ax, name in zip(axes[:, 0], held, strict=False):
         for label, ds in _holding(runs, name):
-            ax.plot(elapsed(ds) / scale, value(ds, name), label=label)
-        ax.set_ylabel(ylabel(name))
+            _on_time(value(ds, name), elapsed(ds) / scale).plot.line(ax=ax, x="elapsed", label=label)
+        ax.set(xlabel="", ylabel=ylabel(name), title="")
         ax.grid(alpha=0.3)
         ax.legend(fontsize="small")
     axes[-1, 0].set_xlabel(f"time since epoch ({unit})")
@@ -131,7 +149,7 @@ def _stacked(runs: Runs, names: Sequence[str], value: Callable[[xr.Dataset, str]
 def surface_forces(runs: Runs) -> Figure | None:
     """Magnitude of the SRP and drag forces (N) against time."""
     return _stacked(runs, ("srp_force", "drag_force"),
-                    lambda ds, name: np.linalg.norm(ds[name].values, axis=1),
+                    lambda ds, name: (ds[name] ** 2).sum("xyz", skipna=False) ** 0.5,
                     lambda name: f"|{'SRP' if name == 'srp_force' else 'drag'} force| (N)")
 
 
@@ -147,7 +165,7 @@ def _time_panel(runs: Runs, name: str, draw: Callable[[Axes, np.ndarray, xr.Data
     ax = axes[0, 0]
     for label, ds in held:
         draw(ax, elapsed(ds) / scale, ds, label)
-    ax.set(xlabel=f"time since epoch ({unit})", ylabel=ylabel)
+    ax.set(xlabel=f"time since epoch ({unit})", ylabel=ylabel, title="")
     ax.grid(alpha=0.3, which="both")
     ax.legend(fontsize="small")
     return fig
@@ -156,14 +174,15 @@ def _time_panel(runs: Runs, name: str, draw: Callable[[Axes, np.ndarray, xr.Data
 def air_density(runs: Runs) -> Figure | None:
     """Atmospheric density at the COM (kg m⁻³) against time, log scale."""
     return _time_panel(runs, "air_density",
-                       lambda ax, t, ds, label: ax.semilogy(t, ds.air_density.values, label=label),
+                       lambda ax, t, ds, label: _on_time(ds.air_density, t).plot.line(
+                           ax=ax, x="elapsed", yscale="log", label=label),
                        "air density (kg m-3)")
 
 
 def energies(runs: Runs) -> Figure | None:
     """Kinetic, strain and dissipated energy (J) against time."""
     return _stacked(runs, ("kinetic_energy", "strain_energy", "dissipated_energy"),
-                    lambda ds, name: ds[name].values, lambda name: name.replace("_", " ") + " (J)")
+                    lambda ds, name: ds[name], lambda name: name.replace("_", " ") + " (J)")
 
 
 def cell_radii(runs: Runs) -> Figure | None:

@@ -5,11 +5,15 @@ A headline table (one column per run; each figure says what it is relative
 to), the scenario fields that differ between the runs, and — in HTML — the
 figures of :mod:`missions.output.figures`, runs overlaid, one section per
 kind of result the runs hold (orbit, attitude, environment, structure,
-control), and for ``missions accuracy`` tables (``.csv``) among the inputs, their
+control), then each run's animated structure view (:mod:`missions.output.animation`),
+and for ``missions accuracy`` tables (``.csv``) among the inputs, their
 rows and the work–precision plot written beside them. The HTML file is
-self-contained: figures are embedded as base64 PNG, there is no script and no
-network access. Rows and sections for what a dataset lacks are left out: absent
-effects are absent, not zero.
+self-contained: figures are embedded as base64 PNG, the only script is the animation
+player's, and nothing is fetched from the network. The page is the jinja2 template
+``templates/report.html.j2`` rendered with autoescape on, so that every name and value is
+escaped; only the tables (escaped cell by cell by :mod:`missions.output.tables`) and the
+animation fragments are inserted as they are. Rows and sections for what a dataset lacks
+are left out: absent effects are absent, not zero.
 
 The attitude headline is the libration in the RSW frame (angles of the body
 axes about radial, along-track and cross-track). For a beam lying along the
@@ -23,20 +27,23 @@ from __future__ import annotations
 
 import argparse
 import base64
-import html
+import functools
 import json
 import tomllib
 from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import jinja2
 import numpy as np
+from markupsafe import Markup
 
 from missions.output.dataset import SOURCE, restore_labels
 from missions.output.destination import write_text
 from missions.output.flight_panels import flight_summary
 from missions.output.run_cost import cost_columns
 from missions.output.study_tables import PathLike, Rows, is_study, study_png, study_table
+from missions.output.tables import html_table, markdown_table, markdown_text
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -220,17 +227,11 @@ def _table_rows(columns: Sequence[Mapping[str, str]]) -> Rows:
     return [(row, [c.get(row, "") for c in columns]) for row in rows]
 
 
-def markdown_cell(text: object) -> str:
-    """Text safe in a Markdown table cell: ``|`` escaped, line breaks as spaces."""
-    return str(text).replace("\\", "\\\\").replace("|", "\\|").replace("\n", " ")
-
-
 def _markdown_table(header: Sequence[str], rows: Rows) -> list[str]:
-    lines = ["| " + " | ".join(markdown_cell(h) for h in header) + " |",
-             "|---" * len(header) + "|"]
-    lines += ["| " + " | ".join(markdown_cell(c) for c in [name, *cells]) + " |"
-              for name, cells in rows]
-    return lines
+    """The table of plain-text cells as Markdown lines (:mod:`missions.output.tables`)."""
+    return markdown_table([markdown_text(h) for h in header],
+                          [[markdown_text(c) for c in [name, *cells]] for name, cells in rows]
+                          ).splitlines()
 
 
 def markdown(paths: Sequence[PathLike]) -> str:
@@ -260,70 +261,86 @@ def markdown(paths: Sequence[PathLike]) -> str:
     return "\n".join(lines) + "\n"
 
 
-STYLE = """body{font-family:sans-serif;max-width:1150px;margin:1em auto;color:#222}
-table{border-collapse:collapse;margin:0.5em 0 1.5em}td,th{border:1px solid #bbb;padding:3px 8px;
-text-align:left;vertical-align:top}th{background:#eee}img{max-width:100%;display:block}
-figure{margin:0 0 1.5em}figcaption{font-style:italic;margin-bottom:0.3em}"""
+def _html_table(header: Sequence[str], rows: Rows) -> Markup:
+    """The table as HTML, its cells escaped by :func:`missions.output.tables.html_table`
+    (so safe to insert unescaped in the page)."""
+    return Markup(html_table(header, [[name, *cells] for name, cells in rows]))
 
 
-def _html_table(header: Sequence[str], rows: Rows) -> str:
-    head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
-    body = "".join("<tr><th>" + html.escape(name) + "</th>"
-                   + "".join(f"<td>{html.escape(c)}</td>" for c in cells) + "</tr>"
-                   for name, cells in rows)
-    return f"<table><tr>{head}</tr>{body}</table>"
+@functools.cache
+def _template() -> jinja2.Template:
+    """The page template (package data ``templates/report.html.j2``), autoescaping."""
+    environment = jinja2.Environment(loader=jinja2.PackageLoader("missions.output", "templates"),
+                                     autoescape=True, trim_blocks=True, lstrip_blocks=True,
+                                     undefined=jinja2.StrictUndefined)
+    return environment.get_template("report.html.j2")
+
+
+def _figure_sections(runs: Sequence[tuple[str, xr.Dataset]]) -> list[tuple[str, list[dict[str, str]]]]:
+    """Per section of :data:`missions.output.figures.SECTIONS` that draws anything, its
+    figures: id, caption and the PNG as base64 text."""
+    from missions.output import figures, plot_style
+
+    sections = []
+    for section, entries in figures.SECTIONS.items():
+        images = []
+        for k, (caption, make) in enumerate(entries):
+            with plot_style.applied():
+                fig = make(runs)
+                data = "" if fig is None else base64.b64encode(figures.png(fig)).decode()
+            if data:
+                images.append({"id": f"{section.lower()}-{k}", "caption": caption, "png": data})
+        if images:
+            sections.append((section, images))
+    return sections
+
+
+def _animations(runs: Sequence[tuple[str, xr.Dataset]]) -> list[tuple[str, Markup]]:
+    """Per run with node positions, its animated structure view
+    (:func:`missions.output.animation.structure_animation`: a self-contained fragment this
+    package generated, its frames ``data:`` URIs and matplotlib's player script)."""
+    from missions.output.animation import structure_animation
+
+    fragments = [(name, structure_animation(ds)) for name, ds in runs]
+    return [(name, Markup(fragment)) for name, fragment in fragments if fragment is not None]
+
+
+def _studies(paths: Sequence[PathLike]) -> list[dict[str, Any]]:
+    """Per study among the inputs: its name, its table and its figure (base64 PNG or "")."""
+    studies = []
+    for path in paths:
+        png = study_png(path)
+        studies.append({"name": Path(path).name, "table": _html_table(*study_table(path)),
+                        "png": "" if png is None else base64.b64encode(png).decode("ascii")})
+    return studies
 
 
 def html_report(paths: Sequence[PathLike], title: str = "Run report") -> str:
-    """The self-contained HTML report of the datasets ``paths``."""
-    from missions.output import figures, plot_style
-
+    """The self-contained HTML report of the datasets ``paths``: the page template
+    (``templates/report.html.j2``) filled with its tables, figures and studies."""
     paths, tables = _split(paths)
     names = [Path(p).name for p in paths]
     datasets = [open_dataset(p) for p in paths]
     try:
         columns = [_summary(ds, Path(p).stem) for ds, p in zip(datasets, paths, strict=False)]
-        parts = [f"<h1>{html.escape(title)}</h1>"]
+        sections: list[tuple[str, Markup | None]] = []
         if paths:
-            parts += ["<h2>Headline</h2>", _html_table(["", *names], _table_rows(columns)),
-                      "<h2>Compute cost</h2>",
-                      _html_table(["", *names], _table_rows(cost_columns(datasets, names)))]
+            sections += [("Headline", _html_table(["", *names], _table_rows(columns))),
+                         ("Compute cost",
+                          _html_table(["", *names], _table_rows(cost_columns(datasets, names))))]
         if len(paths) > 1:
             diff = scenario_diff(datasets)
-            parts += ["<h2>Scenario fields that differ</h2>",
-                      _html_table(["field", *names], diff) if diff else "<p>(none)</p>"]
+            sections.append(("Scenario fields that differ",
+                             _html_table(["field", *names], diff) if diff else None))
         runs = list(zip(names, datasets, strict=False))
-        for section, entries in figures.SECTIONS.items():
-            images = []
-            for k, (caption, make) in enumerate(entries):
-                with plot_style.applied():
-                    fig = make(runs)
-                    data = "" if fig is None else base64.b64encode(figures.png(fig)).decode()
-                if data:
-                    images.append(f'<figure id="{section.lower()}-{k}">'
-                                  f"<figcaption>{html.escape(caption)}</figcaption>"
-                                  f'<img alt="{html.escape(caption)}" '
-                                  f'src="data:image/png;base64,{data}"></figure>')
-            if images:
-                parts += [f"<h2>{section}</h2>", *images]
-        if tables:
-            parts.append("<h2>Studies</h2>")
-        for table in tables:
-            parts += [f"<h3>{html.escape(Path(table).name)}</h3>",
-                      _html_table(*study_table(table))]
-            png = study_png(table)
-            if png is not None:
-                data = base64.b64encode(png).decode("ascii")
-                parts.append(f'<figure><figcaption>The study\'s figure (work–precision or effect '
-                             f'budget)</figcaption><img alt="study figure" '
-                             f'src="data:image/png;base64,{data}"></figure>')
+        figure_sections = _figure_sections(runs)
+        animations = _animations(runs)
     finally:
         for ds in datasets:
             ds.close()
-    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
-            f'<meta name="generator" content="{html.escape(SOURCE)}">'
-            f"<title>{html.escape(title)}</title><style>{STYLE}</style></head><body>\n"
-            + "\n".join(parts) + "\n</body></html>\n")
+    return _template().render(title=title, generator=SOURCE, tables=sections,
+                              figures=figure_sections, animations=animations,
+                              studies=_studies(tables))
 
 
 def main(args: argparse.Namespace) -> int:

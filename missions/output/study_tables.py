@@ -66,16 +66,25 @@ def study_rows(ds: xr.Dataset) -> tuple[list[str], Rows]:
         errors = ds[name].values if name else np.full(ds.sizes["setting"], np.nan)
         return header, [(str(s), [f"{w:.3g}", f"{e:.3g}"]) for s, w, e in
                         zip(ds.setting.values, ds.accuracy_wall_time.values, errors, strict=True)]
-    header = ["effect", "ΔCOM (m)", "Δshape (m)", "Δattitude (rad)", "wall with (s)",
-              "wall without (s)"]
-    rows = [(str(n), [f"{c:.3g}", f"{s:.3g}", f"{a:.3g}", f"{w:.3g}", f"{wo:.3g}"])
+    header = ["effect", "ΔCOM (m)", "Δshape (m)", "Δattitude (rad)",
+              "wall with (s, median (min–max))", "wall without (s)"]
+    rows = [(str(n), [f"{c:.3g}", f"{s:.3g}", f"{a:.3g}", w, wo])
             for n, c, s, a, w, wo, on, off in zip(
                 ds.effect.values, ds.effect_com_position_change.values,
                 ds.effect_final_shape_change.values, ds.effect_attitude_change.values,
-                ds.effect_wall_time_with.values, ds.effect_wall_time_without.values,
+                _walls(ds, "with"), _walls(ds, "without"),
                 ds.effect_with.values, ds.effect_without.values, strict=True)
             if str(on) != str(off)]
     return header, rows
+
+
+def _walls(ds: xr.Dataset, side: str) -> list[str]:
+    """An effect budget's median wall times (s) with or without the effects, each with
+    the min–max of its repeats where the dataset has them (missions/studies/effects.py)."""
+    medians, name = ds[f"effect_wall_time_{side}"].values, f"effect_wall_time_{side}_repeats"
+    runs = ds[name].values if name in ds else np.full((len(medians), 1), np.nan)
+    return [f"{m:.3g}" if np.isnan(r).all() else f"{m:.3g} ({np.nanmin(r):.3g}–{np.nanmax(r):.3g})"
+            for m, r in zip(medians, runs, strict=True)]
 
 
 def study_table(path: PathLike) -> tuple[list[str], Rows]:

@@ -30,13 +30,32 @@ from orbit.shadow import EVENT_KINDS
 
 @dataclass(frozen=True)
 class Variable:
-    """One dataset variable: dims, CF units, long_name, frame, standard_name."""
+    """One dataset variable: dims, CF units (``None`` for a kind in :data:`UNITLESS_KINDS`),
+    long_name, frame, standard_name, kind (one of :data:`KINDS`) and, for a flag, the CF
+    ``flag_meanings`` of the values 0 and 1 (CF-1.11 section 3.5)."""
 
     dims: tuple[str, ...]
-    units: str
+    units: str | None
     long_name: str
     frame: str | None = None
     standard_name: str | None = None
+    kind: str = "quantity"
+    flag_meanings: str | None = None
+
+
+#: What a variable holds (the registry's ``kind`` field) → what that means for its units.
+#: CF-1.11 section 3.1 requires ``units`` only of dimensional quantities; a dimensionless
+#: ratio may keep ``"1"``, and counts keep it too, as the CF standard-name table gives
+#: counts (``number_of_observations``) the canonical unit ``1``.
+KINDS = {
+    "quantity": 'a physical quantity: CF units ("1" for a dimensionless ratio)',
+    "count": 'a number of things (steps, valves, cells, gas units): units "1"',
+    "label": "a string naming a component, a kind, a setting or an effect: no units",
+    "index": "a 0-based id or lattice index: no units",
+    "flag": "1 or 0 (yes or no) per item: no units",
+}
+#: The kinds that have no ``units`` attribute (CF-1.11 section 3.1: not a quantity).
+UNITLESS_KINDS = ("label", "index", "flag")
 
 
 #: Every dimension a registered variable may have.
@@ -46,7 +65,7 @@ DIMENSIONS = (
     "element_end", "cell_corner", "face_corner", "rupture", "shadow_event", "focus_distance",
     # the studies'
     "sample", "strain", "cell_count", "cell_size", "combination", "setting",
-    "architecture", "damaged_cell", "colony_i", "colony_j", "effect",
+    "architecture", "damaged_cell", "colony_i", "colony_j", "effect", "repeat",
 )
 
 #: Valve-network study columns (``[analysis] kind = "valve_network"``), one value per
@@ -136,11 +155,19 @@ def parse_variable(name: str, row: object) -> Variable:
     known = {f.name: f for f in fields(Variable)}
     for field in row.keys() - known.keys():
         fail(field, f"unknown field (fields: {', '.join(known)})")
+    kind = row.get("kind", "quantity")
+    if kind not in KINDS:
+        fail("kind", f"unknown kind {kind!r} (kinds: {', '.join(KINDS)})")
+    unitless = kind in UNITLESS_KINDS
+    if unitless and "units" in row:
+        fail("units", f"a variable of kind {kind!r} has no units (CF-1.11 section 3.1)")
     for field, spec in known.items():
-        if field not in row and spec.default is MISSING:
+        if field not in row and spec.default is MISSING and not (field == "units" and unitless):
             fail(field, "missing")
         if field != "dims" and not isinstance(row.get(field, ""), str):
             fail(field, f"expected a string, got {row[field]!r}")
+    if (kind == "flag") != ("flag_meanings" in row) or len(row.get("flag_meanings", "a b").split()) != 2:
+        fail("flag_meanings", "a flag, and only a flag, needs two words: what 0 and 1 mean")
     dims = row["dims"]
     if not isinstance(dims, list) or not all(isinstance(dim, str) for dim in dims):
         fail("dims", f"expected a list of dimension names, got {dims!r}")
@@ -150,7 +177,7 @@ def parse_variable(name: str, row: object) -> Variable:
     if "frame" in row and row["frame"] not in frame_descriptions(None):
         fail("frame", f"unknown frame {row['frame']!r} (frames: {', '.join(frame_descriptions(None))})")
     long_name = row["long_name"].replace("{event_kinds}", ", ".join(EVENT_KINDS))
-    return Variable(**{**row, "dims": tuple(dims), "long_name": long_name})
+    return Variable(**{"units": None, **row, "dims": tuple(dims), "long_name": long_name})
 
 
 def load_registry(text: str) -> dict[str, Variable]:

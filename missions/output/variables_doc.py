@@ -3,10 +3,10 @@
     python -m missions.output.variables_doc > docs/variables.md
 
 One row per variable of :data:`missions.output.variables.VARIABLES` (read from
-``variables.toml``, in its order): name, dimensions, CF ``units`` (none for a label or an
-id), ``long_name``, frame, and the built-in scenes that write it.  The scenes come from
-``docs/variable_scenes.json`` (scene -> the variables and coordinates of its dataset),
-which ``python -m benchmarks.variable_scenes`` writes by running every scene briefly; a
+``variables.toml``, in its order): name, dimensions, CF ``units`` (none for a label, an
+index or a flag), ``long_name``, frame, and the built-in scenes that write it.  The
+scenes come from ``docs/variable_scenes.json`` (scene -> the variables and coordinates of
+its dataset), which ``python -m benchmarks.variable_scenes`` writes by running every scene briefly; a
 test checks that the committed page is this module's output for the committed map.
 """
 
@@ -31,14 +31,16 @@ missions/output/variables.toml and docs/variable_scenes.json; do not edit by han
 Every variable a run or a study may write, from the registry
 `missions/output/variables.toml` ({count} variables, in its order; docs/datasets.md says
 how the datasets are laid out).  *Units* are CF units in UDUNITS syntax, `1` for a
-dimensionless number, `—` for none.  *Written by* lists the built-in scenes whose dataset
-holds the variable, as recorded by `python -m benchmarks.variable_scenes`, which runs each
-scene briefly ({scenes} scenes; `missions.run`'s datasets, so the component labels are
-coordinates).  "—" marks a variable that no short run writes: a column of the
-`missions accuracy` or `missions effects` studies, the file form of a component label
-(`xyz_label`…, which `missions.open_run` turns back into the coordinate), or a variable
-written only under a setting or an event that no built-in scene's first steps reach
-(drag on, a cell rupture, a shadow event).
+dimensionless ratio or a count, `—` for none: a label, an index or a flag has no `units`
+attribute (CF-1.11 §3.1 requires units of dimensional quantities only).  *Written by*
+lists the built-in scenes whose dataset holds the variable, as recorded by
+`python -m benchmarks.variable_scenes`, which runs each scene briefly ({scenes} scenes;
+`missions.run`'s datasets, so the component labels are coordinates).  "—" marks a
+variable that no short run writes: a column of the `missions accuracy` or
+`missions effects` studies, the file form of a component label (`xyz_label`…, which
+`missions.open_run` turns back into the coordinate), or a variable written only under a
+setting or an event that no built-in scene's first steps reach (drag on, a cell rupture,
+a shadow event).
 
 | variable | dims | units | long name | frame | written by |
 | --- | --- | --- | --- | --- | --- |

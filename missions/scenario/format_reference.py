@@ -4,6 +4,7 @@ checks that the page is up to date)."""
 
 from __future__ import annotations
 
+from missions.output.tables import markdown_table
 from missions.scenario.fields import REQUIRED, Either, Field, FieldType, ListOf, Quantity, Table, Variants
 from missions.scenario.quantities import si_unit_label
 from missions.scenario.selections import PATTERN
@@ -27,11 +28,9 @@ def _default_text(field: Field) -> str:
 
 
 def _rows(fields: dict[str, Field]) -> list[str]:
-    lines = ["| key | type [SI unit] | default | meaning |", "| --- | --- | --- | --- |"]
-    for name, field in fields.items():
-        lines.append(f"| `{name}` | {field.type.describe()} | {_default_text(field)} | "
-                     f"{field.doc} |")
-    return lines
+    return markdown_table(["key", "type [SI unit]", "default", "meaning"], [
+        (f"`{name}`", field.type.describe(), _default_text(field), field.doc)
+        for name, field in fields.items()]).splitlines()
 
 
 def _tables(heading: str, table: Table | Variants, out: list[str]) -> None:

@@ -26,6 +26,12 @@ exponential atmosphere, the accurate mass model for the lumped one, corotational
 are measured whether the scene uses them or not. Add an effect the scene lacks
 with ``--set`` (e.g. ``--set effects.srp=true``) to see what it would change.
 Point gravity is not optional in an ``[orbit]`` scene; its row says so.
+
+Each distinct run is repeated :data:`REPEATS` times (``--repeats``): the wall time of a
+line is the median of its repeats (the first also compiles and warms caches), and the
+dataset keeps every repeat (``effect_wall_time_with_repeats``, dimension ``repeat``), so
+the spread (min–max) is shown beside the median.  The repeats recompute the same
+deterministic run; only the first one's final state is kept.
 """
 
 from __future__ import annotations
@@ -41,6 +47,7 @@ from typing import Any
 import numpy as np
 
 from missions.output.dataset import Recorder
+from missions.output.tables import markdown_table
 from missions.scenario.errors import ScenarioError
 from missions.scenario.loading import Scene, load_scene
 from missions.simulate.coupling import orbit_simulation
@@ -59,6 +66,20 @@ DRAG_LADDER = ("exponential", "msis2.1")
 #: The validated sections of a scene that decide its run (equal sections: one run).
 _VALIDATED = ("meta", "structure", "schedule", "orbit", "effects", "solver", "output")
 METRICS = ("com_position_change", "com_deviation_change", "attitude_change", "final_shape_change")
+#: Runs of each distinct scene whose wall times give the median and the spread.
+REPEATS = 3
+
+
+def median_wall(times: tuple[float, ...]) -> float:
+    """The median (s) of the repeated wall times ``times``; NaN if there are none."""
+    return float(np.median(times)) if times else math.nan
+
+
+def wall_text(times: tuple[float, ...]) -> str:
+    """The median of the repeated wall times (s) and their spread: ``"1.23 (1.20–1.31)"``."""
+    if len(times) < 2:
+        return f"{median_wall(times):.2f}"
+    return f"{median_wall(times):.2f} ({min(times):.2f}–{max(times):.2f})"
 
 
 @dataclass(frozen=True)
@@ -74,9 +95,10 @@ class Effect:
 
 @dataclass
 class Run:
-    """The final state of one run and its wall time (s); ``error`` if it did not finish."""
+    """The final state of one run and the wall times (s) of its repeats; ``error`` if it
+    did not finish."""
 
-    wall_time: float = math.nan
+    wall_times: tuple[float, ...] = ()
     com_position: np.ndarray | None = None
     com_deviation: np.ndarray | None = None
     attitude: np.ndarray | None = None
@@ -86,20 +108,32 @@ class Run:
 
 @dataclass
 class Line:
-    """An effect's measured changes (:data:`METRICS`) and the wall times of its runs."""
+    """An effect's measured changes (:data:`METRICS`) and the repeated wall times (s) of
+    its runs with and without it; ``wall_with``/``wall_without`` are their medians."""
 
     effect: Effect
     changes: dict[str, Any] = field(default_factory=dict)
-    wall_with: float = math.nan
-    wall_without: float = math.nan
+    walls_with: tuple[float, ...] = ()
+    walls_without: tuple[float, ...] = ()
     below_tolerance: bool = False
     note: str = ""
+
+    @property
+    def wall_with(self) -> float:
+        """Median wall time (s) of the run with the effect."""
+        return median_wall(self.walls_with)
+
+    @property
+    def wall_without(self) -> float:
+        """Median wall time (s) of the run without it."""
+        return median_wall(self.walls_without)
 
 
 @dataclass
 class Budget:
     """The measured lines of one scene (as run: shortened and overridden), its
-    tolerance (m) and extent ``L`` (m, the largest node distance from the COM)."""
+    tolerance (m), extent ``L`` (m, the largest node distance from the COM) and the
+    number of repeats of each run."""
 
     scene: Scene
     scene_name: str
@@ -107,6 +141,7 @@ class Budget:
     tolerance: float
     extent: float
     lines: list[Line]
+    repeats: int = REPEATS
 
 
 def _inline(section: Mapping[str, str | float]) -> str:
@@ -169,19 +204,25 @@ class _Last(work_precision.SamplesOnly):
         self.values.update(values)
 
 
-def run_final(scene: Scene) -> Run:
-    """Run a loaded ``scene`` and keep its final state (and the error that stopped it)."""
-    run = Run()
-    start = _time.perf_counter()
-    try:
-        sim = orbit_simulation(scene) if scene.orbit is not None else StructureSimulation(scene)
-        out = _Last()
-        sim.run(out)
-    except (ScenarioError, StructureError, OrbitError) as error:
-        run.error = str(error)
-        return run
-    run.wall_time = _time.perf_counter() - start
-    v = out.values
+def run_final(scene: Scene, repeats: int = 1) -> Run:
+    """Run a loaded ``scene`` ``repeats`` times and keep the first run's final state (and
+    the error that stopped it), with the wall time of every repeat."""
+    if repeats < 1:
+        raise ValueError(f"repeats: expected at least 1 run, got {repeats}")
+    run, walls, values = Run(), [], dict[str, Any]()
+    for repeat in range(repeats):
+        start = _time.perf_counter()
+        try:
+            sim = orbit_simulation(scene) if scene.orbit is not None else StructureSimulation(scene)
+            last = _Last()
+            sim.run(last)
+        except (ScenarioError, StructureError, OrbitError) as error:
+            run.error = str(error)
+            return run
+        walls.append(_time.perf_counter() - start)
+        values = last.values if repeat == 0 else values
+    run.wall_times = tuple(walls)
+    v = values
     run.x = np.asarray(v["node_position"], dtype=float)
     if "com_position" in v:
         run.com_position = np.asarray(v["com_position"], dtype=float)
@@ -227,8 +268,10 @@ def below_tolerance(change: Mapping[str, Any], tolerance: float, extent: float) 
 
 def run_budget(name_or_path: str | Path, overrides: Iterable[str] = (),
                duration: float | None = None,
-               on_line: Callable[[Line], None] = lambda line: None) -> Budget:
-    """Measure every line of :func:`effects_of` on a scene (each distinct run once).
+               on_line: Callable[[Line], None] = lambda line: None,
+               repeats: int = REPEATS) -> Budget:
+    """Measure every line of :func:`effects_of` on a scene (each distinct run ``repeats``
+    times, for the median wall time).
 
     ``overrides`` (``--set``) apply to every run; ``duration`` (s) shortens the scene
     (``scene.duration``); ``on_line(line)`` is called after each line.
@@ -249,7 +292,7 @@ def run_budget(name_or_path: str | Path, overrides: Iterable[str] = (),
             return Run(error=str(error))
         key = repr(tuple(getattr(variant, name) for name in _VALIDATED))
         if key not in runs:
-            runs[key] = run_final(variant)
+            runs[key] = run_final(variant, repeats)
         return runs[key]
 
     base = measured(())
@@ -262,7 +305,7 @@ def run_budget(name_or_path: str | Path, overrides: Iterable[str] = (),
         line = Line(effect, note=effect.note)
         if not effect.note:
             with_, without = measured(effect.with_), measured(effect.without)
-            line.wall_with, line.wall_without = with_.wall_time, without.wall_time
+            line.walls_with, line.walls_without = with_.wall_times, without.wall_times
             failed = with_.error or without.error
             if failed:
                 line.note = f"did not run: {failed}"
@@ -272,11 +315,11 @@ def run_budget(name_or_path: str | Path, overrides: Iterable[str] = (),
                 line.note = "below tolerance" if line.below_tolerance else ""
         elif effect.note == "not in the scene":
             line.changes = changes(base, base)
-            line.wall_with = line.wall_without = base.wall_time
+            line.walls_with = line.walls_without = base.wall_times
             line.below_tolerance = True
         on_line(line)
         lines.append(line)
-    return Budget(scene, scene.name, scene.duration, tolerance, extent, lines)
+    return Budget(scene, scene.name, scene.duration, tolerance, extent, lines, repeats)
 
 
 def _metric(line: Line, name: str) -> float | np.ndarray:
@@ -297,12 +340,15 @@ def write_dataset(budget: Budget, path: str | Path) -> str:
                                                     for line in lines]))
     for name in METRICS:
         recorder.add_static(f"effect_{name}", np.array([_metric(line, name) for line in lines]))
-    recorder.add_static("effect_wall_time_with", np.array([line.wall_with for line in lines]))
-    recorder.add_static("effect_wall_time_without", np.array([line.wall_without for line in lines]))
+    for side in ("with", "without"):
+        walls = [getattr(line, f"walls_{side}") for line in lines]
+        recorder.add_static(f"effect_wall_time_{side}", np.array([median_wall(w) for w in walls]))
+        recorder.add_static(f"effect_wall_time_{side}_repeats", np.array(
+            [w if len(w) == budget.repeats else (math.nan,) * budget.repeats for w in walls]))
     recorder.add_static("effect_below_tolerance",
                         np.array([int(line.below_tolerance) for line in lines]))
     settings = {"duration_s": budget.duration, "tolerance_m": budget.tolerance,
-                "extent_m": budget.extent}
+                "extent_m": budget.extent, "repeats": budget.repeats}
     recorder.write(path, budget.scene, settings)
     return str(path)
 
@@ -316,24 +362,20 @@ def format_table(budget: Budget) -> str:
     """The budget as a markdown table: a row per effect the scene includes or a fidelity
     level it could move to, then one line naming the effects it does not include."""
     head = (f"{budget.scene_name}, first {budget.duration:g} s; tolerance {budget.tolerance:g} m "
-            f"(attitude {budget.tolerance / budget.extent:.1e} rad)\n\n"
-            "| effect | ΔCOM (m) | Δdeviation R, S, W (m) | Δattitude (rad) | Δshape (m) "
-            "| wall with (s) | wall without (s) | note |\n"
-            "| --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |")
-    rows = []
-    for line in budget.lines:
-        if _absent(line):
-            continue
-        dev = np.asarray(_metric(line, "com_deviation_change"))
-        rows.append(f"| {line.effect.name} | {_metric(line, 'com_position_change'):.2e} | "
-                    + ", ".join(f"{d:.1e}" for d in dev)
-                    + f" | {_metric(line, 'attitude_change'):.1e} | "
-                    f"{_metric(line, 'final_shape_change'):.1e} | {line.wall_with:.2f} | "
-                    f"{line.wall_without:.2f} | {line.note} |")
+            f"(attitude {budget.tolerance / budget.extent:.1e} rad)\n")
+    rows = [(line.effect.name, f"{_metric(line, 'com_position_change'):.2e}",
+             ", ".join(f"{d:.1e}" for d in np.asarray(_metric(line, "com_deviation_change"))),
+             f"{_metric(line, 'attitude_change'):.1e}", f"{_metric(line, 'final_shape_change'):.1e}",
+             wall_text(line.walls_with), wall_text(line.walls_without), line.note)
+            for line in budget.lines if not _absent(line)]
+    table = markdown_table(["effect", "ΔCOM (m)", "Δdeviation R, S, W (m)", "Δattitude (rad)",
+                            "Δshape (m)", "wall with (s, median (min–max))", "wall without (s)",
+                            "note"], rows,
+                           align=["left", *["right"] * 6, "left"])
     absent = [line.effect.name for line in budget.lines if _absent(line)]
     tail = [f"\nNot in the scene (no change by construction; add with --set): "
             f"{', '.join(absent)}."] if absent else []
-    return "\n".join([head, *rows, *tail]).replace("nan", "—")
+    return "\n".join([head, table, *tail]).replace("nan", "—")
 
 
 def plot(budget: Budget, path: str) -> str:

@@ -25,6 +25,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
+from missions.output import tables
 from missions.scenario.loading import Scene, load_scene
 
 T = TypeVar("T")
@@ -165,11 +166,11 @@ def markdown_table(title: str, rows: Iterable[Mapping[str, Any]],
         return {"time": f"{value:.2f}", "error": f"{value:.2e}",
                 "memory": f"{value / 1e6:.0f}"}[kind]
 
-    align = " | ".join("---" if kind == "text" else "---:" for _, _, kind in columns)
-    lines = [title, "", "| " + " | ".join(h for h, _, _ in columns) + " |", f"| {align} |"]
-    lines += ["| " + " | ".join(cell(r, key, kind) for _, key, kind in columns) + " |"
-              for r in rows]
-    return "\n".join(lines)
+    table = tables.markdown_table([h for h, _, _ in columns],
+                                  [[cell(r, key, kind) for _, key, kind in columns] for r in rows],
+                                  align=["left" if kind == "text" else "right"
+                                         for _, _, kind in columns])
+    return f"{title}\n\n{table}"
 
 
 def plot_work_precision(rows: Sequence[Mapping[str, Any]], metric: str, xlabel: str,
