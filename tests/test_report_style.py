@@ -118,6 +118,11 @@ def test_a_round_off_component_is_a_note_not_a_plot():
         fig = figures.com_deviation([("run.nc", ds), ("other.nc", other)])
     cross = fig.axes[2]
     assert len(cross.lines) == 1 and cross.texts[0].get_text().startswith("run.nc: constant")
+    flat = ds.copy(deep=True)
+    flat["com_deviation"][:, 2] = 0.25                      # no spread at all: said so
+    with plot_style.applied():
+        fig = figures.com_deviation([("run.nc", flat)])
+    assert fig.axes[2].texts[0].get_text() == "run.nc: constant at 0.25 m, exactly"
 
 
 def test_rsw_angles_are_unwrapped_and_an_inertial_rotation_is_not_called_libration():

@@ -91,15 +91,15 @@ Series = tuple[str, np.ndarray, np.ndarray, float]
 def plot_or_note(ax: Axes, series: Sequence[Series], unit: str) -> None:
     """Plot each series against time, except those constant to their accuracy
     (:func:`constant_to`): these are listed in a note "LEGEND: constant at V UNIT, to X
-    UNIT" (and a panel of only such series has no y ticks)."""
+    UNIT" ("exactly" for a range of 0) (and a panel of only such series has no y ticks)."""
     notes = []
     for legend, t, values, accuracy in series:
         spread = constant_to(values, accuracy)
         if spread is None:
             ax.plot(t, values, label=legend)
         else:
-            notes.append(f"{legend}: constant at {np.nanmean(values):.6g} {unit}, "
-                         f"to {spread:.1g} {unit}")
+            within = "exactly" if spread == 0 else f"to {spread:.1g} {unit}"
+            notes.append(f"{legend}: constant at {np.nanmean(values):.6g} {unit}, {within}")
     if notes:
         ax.text(0.5, 0.5 if len(notes) == len(series) else 0.05, "\n".join(notes),
                 transform=ax.transAxes, ha="center", va="center" if len(notes) == len(series)
