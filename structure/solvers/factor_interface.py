@@ -5,13 +5,16 @@
   (:class:`structure.mechanics.assembly.SparsePattern`), gathered from the full pattern's
   data in one indexing, as its upper triangle (CSR) or as the whole symmetric block (CSC);
 - :class:`Precision`: the floating-point precision of the factor;
-- :class:`SparseFactorization`: the interface every factorisation implements, chosen
-  once by name when the integrator is built.
+- :class:`SparseFactorization`: the interface every built-in factorisation implements,
+  chosen once by name when the integrator is built (it satisfies
+  :class:`structure.solvers.linear_solver.LinearSolver`, the seam of other backends);
+- :func:`iterative_refinement` of a solve with a factor.
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, ClassVar
 
@@ -70,6 +73,29 @@ FACTOR_PRECISIONS = {p.name: p for p in (Precision("double", np.float64, 0),
                                          Precision("single", np.float32, 1))}
 
 
+#: Iterative refinement steps at most of :func:`iterative_refinement`.
+MAX_REFINEMENTS = 8
+
+
+def iterative_refinement(solve: Callable[[NDArray[np.float64]], NDArray[np.float64]],
+                         block: sp.spmatrix, b: NDArray[np.float64]) -> tuple[NDArray[np.float64], float]:
+    """``block⁻¹ b`` from ``solve`` (a factor of ``block``, perhaps in lower precision),
+    refined with residuals in double precision until a correction stops shrinking by half
+    or reaches round-off, at most :data:`MAX_REFINEMENTS` times (Higham 2002, §12.1: from
+    a factor of relative error ``ε_f`` each correction shrinks by about ``κ(block) ε_f``);
+    returns the solution and the last correction's largest entry."""
+    x = solve(b)
+    previous = size = np.inf
+    for _ in range(MAX_REFINEMENTS):
+        dx = solve(b - block @ x)
+        x = x + dx
+        size = float(np.abs(dx).max())
+        if size > 0.5 * previous or size <= np.finfo(float).eps * np.abs(x).max():
+            break
+        previous = size
+    return x, size
+
+
 class SparseFactorization(ABC):
     """Factorises successive matrices of one :class:`FreePattern`; :meth:`solve` with the last.
 
@@ -103,3 +129,8 @@ class SparseFactorization(ABC):
     @abstractmethod
     def solve(self, b: NDArray[np.float64]) -> NDArray[np.float64]:
         """``S⁻¹ b`` (free DOF) with the last factorisation."""
+
+    def refine(self, block: sp.spmatrix, b: NDArray[np.float64]) -> tuple[NDArray[np.float64], float]:
+        """``block⁻¹ b`` for the matrix ``block`` last factorised, refined
+        (:func:`iterative_refinement`), and the last correction's largest entry."""
+        return iterative_refinement(self.solve, block, b)

@@ -54,6 +54,7 @@ from numpy.typing import NDArray
 from ..errors import InvalidInput
 from ..mechanics.assembly import SparsePattern
 from .factor_interface import FACTOR_PRECISIONS, FreePattern, Precision, SparseFactorization
+from .linear_solver import LinearSolver, LinearSolverFactory
 from .pardiso import PardisoFactorization
 
 #: SuperLU's options (``scipy.sparse.linalg.splu`` keywords) by the structure of a matrix:
@@ -128,8 +129,6 @@ DEFAULT_PRECISION = AUTO
 SINGLE_PRECISION_MIN_DOF = 20_000
 #: Free DOF from which ``auto`` takes PARDISO.
 PARDISO_MIN_DOF = 1_000
-#: Iterative refinement steps at most of :meth:`NewtonFactorization.solve_positive_definite`.
-MAX_REFINEMENTS = 8
 
 
 def _chosen_solver(solver: str, n_free: int) -> type[SparseFactorization]:
@@ -156,17 +155,25 @@ class NewtonFactorization:
     """Factorises successive matrices with one sparsity pattern; ``solve(b)`` with the last.
 
     ``pattern`` the model's :class:`SparsePattern`, ``free`` the free DOF indices,
-    ``solver`` one of :data:`SOLVERS`, ``precision`` (of the Cholesky factor) one of
+    ``solver`` one of :data:`SOLVERS` or a
+    :class:`~structure.solvers.linear_solver.LinearSolverFactory` (another backend; its
+    ``auto`` precision is double), ``precision`` (of the Cholesky factor) one of
     :data:`PRECISIONS`; ``solver`` and ``precision`` hold the resolved names, ``factor``
-    the chosen :class:`~structure.solvers.factor_interface.SparseFactorization`.
+    the chosen :class:`~structure.solvers.linear_solver.LinearSolver`.
     ``stats``: counts of the Cholesky's ``analyses`` and ``refactorizations``, and
     ``fallbacks`` (matrices factorised as ``LDLᵀ``: refused by the Cholesky, or sent
     straight to ``LDLᵀ`` after an indefinite one).  ``indefinite_stats``: the ``LDLᵀ``'s
     ``analyses`` and ``refactorizations``.
     """
 
-    def __init__(self, pattern: SparsePattern, free: NDArray[np.int64], solver: str = DEFAULT_SOLVER,
+    def __init__(self, pattern: SparsePattern, free: NDArray[np.int64],
+                 solver: str | LinearSolverFactory = DEFAULT_SOLVER,
                  precision: str = DEFAULT_PRECISION) -> None:
+        self.pattern, self.free, self.backend = pattern, free, solver
+        self.factor: LinearSolver
+        if not isinstance(solver, str):
+            self._plug_in(solver, precision)
+            return
         if solver not in SOLVERS:
             raise InvalidInput(f"solver {solver!r} is not one of {', '.join(SOLVERS)}")
         if precision not in PRECISIONS:
@@ -176,8 +183,18 @@ class NewtonFactorization:
         factorization = _chosen_solver(solver, len(free))
         self.solver = factorization.name
         self.precision = _chosen_precision(precision, factorization, len(free))
-        self.pattern, self.free = pattern, free
         self.factor = factorization(FreePattern(pattern, free), FACTOR_PRECISIONS[self.precision])
+
+    def _plug_in(self, factory: LinearSolverFactory, precision: str) -> None:
+        """``factor`` from another backend's ``factory`` (class docstring)."""
+        self.precision = "double" if precision == AUTO else precision
+        if self.precision not in FACTOR_PRECISIONS:
+            raise InvalidInput(f"precision {precision!r} is not one of {', '.join(PRECISIONS)}")
+        factor = factory(FreePattern(self.pattern, self.free), FACTOR_PRECISIONS[self.precision])
+        if not isinstance(factor, LinearSolver):
+            raise InvalidInput(f"linear solver {factor!r} lacks a member of LinearSolver "
+                               "(structure.solvers.linear_solver)")
+        self.factor, self.solver = factor, factor.name
 
     @property
     def stats(self) -> dict[str, int]:
@@ -217,17 +234,9 @@ class NewtonFactorization:
         data = self.pattern.values(A)
         block = self.factor.free.symmetric_matrix(data)
         self.factor.factorize(data)
-        x = self.solve(b)
-        previous = np.inf
-        for _ in range(MAX_REFINEMENTS):
-            dx = self.solve(b - block @ x)
-            x = x + dx
-            size = float(np.abs(dx).max())
-            if size > 0.5 * previous or size <= np.finfo(float).eps * np.abs(x).max():
-                break
-            previous = size
+        x, size = self.factor.refine(block, b)
         if size > np.sqrt(np.finfo(float).eps) * np.abs(x).max() and self.precision != "double":
-            return solve_positive_definite(self.pattern, self.free, A, b, self.solver)
+            return solve_positive_definite(self.pattern, self.free, A, b, self.backend)
         return x
 
 
@@ -240,7 +249,8 @@ def _is_diagonal(A: sp.spmatrix) -> bool:
 
 
 def solve_positive_definite(pattern: SparsePattern, free: NDArray[np.int64], A: sp.spmatrix,
-                            b: NDArray[np.float64], solver: str = DEFAULT_SOLVER) -> NDArray[np.float64]:
+                            b: NDArray[np.float64],
+                            solver: str | LinearSolverFactory = DEFAULT_SOLVER) -> NDArray[np.float64]:
     """``A⁻¹ b`` on the ``free`` DOF of a symmetric positive-definite ``A`` in ``pattern``
     (the mass matrix: a velocity jump), with a double-precision factorisation of ``solver``
     of its own (:meth:`NewtonFactorization.solve_positive_definite`)."""

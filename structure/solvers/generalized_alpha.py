@@ -43,6 +43,7 @@ from .energy_meter import EnergyMeter
 from .equation_of_motion import EquationOfMotion
 from .factorization import DEFAULT_PRECISION, DEFAULT_SOLVER, PRECISIONS, SOLVERS
 from .integrator_output import Sample, SolverStats, hermite_sample
+from .linear_solver import LinearSolverFactory
 from .newton_iteration import ConvergedStep, NewtonIteration
 from .newton_matrix import NewtonMatrix
 from .predictor import Predictor
@@ -63,7 +64,8 @@ class AlphaSettings:
     iterations; ``geometric_stiffness`` is the tangent's geometric part (``"axial"``:
     the axial-force term, enough where mass dominates the Newton matrix;
     ``"consistent"``: the exact derivative); ``linear_solver`` one of
-    :data:`structure.solvers.factorization.SOLVERS`; ``factor_precision`` the precision of the
+    :data:`structure.solvers.factorization.SOLVERS` or another backend's
+    :class:`~structure.solvers.linear_solver.LinearSolverFactory`; ``factor_precision`` the precision of the
     Newton matrix's Cholesky factor, one of :data:`structure.solvers.factorization.PRECISIONS`;
     ``max_steps`` bounds the step attempts (accepted + rejected) of the integrator's
     life: one more raises :class:`IntegrationFailed`.
@@ -80,12 +82,12 @@ class AlphaSettings:
     refresh_after: int = 3
     contraction: float = 0.5
     geometric_stiffness: str = "axial"
-    linear_solver: str = DEFAULT_SOLVER
+    linear_solver: str | LinearSolverFactory = DEFAULT_SOLVER
     factor_precision: str = DEFAULT_PRECISION
     max_steps: float = np.inf
 
     def __post_init__(self) -> None:
-        if self.linear_solver not in SOLVERS:
+        if isinstance(self.linear_solver, str) and self.linear_solver not in SOLVERS:
             raise InvalidInput(f"linear_solver = {self.linear_solver!r}: expected one of "
                                f"{', '.join(SOLVERS)}")
         if self.factor_precision not in PRECISIONS:

@@ -28,6 +28,7 @@ from ..mechanics.model import State, StructuralModel
 from .alpha_coefficients import AlphaCoefficients
 from .factorization import NewtonFactorization
 from .integrator_output import SolverStats
+from .linear_solver import LinearSolverFactory
 
 
 class ReuseSettings(Protocol):
@@ -36,7 +37,7 @@ class ReuseSettings(Protocol):
     contraction: float
     refresh_after: int
     geometric_stiffness: str
-    linear_solver: str
+    linear_solver: str | LinearSolverFactory
     factor_precision: str
 
 
