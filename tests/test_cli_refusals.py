@@ -133,3 +133,25 @@ def test_scene_warnings_are_printed_and_kept_in_the_dataset(tmp_path, capsys):
     assert capsys.readouterr().err.splitlines() == err
     with xr.open_dataset(tmp_path / "naive.nc") as ds:
         assert ds.attrs["warnings"].splitlines() == [err[0].removeprefix("missions: warning: ")]
+
+
+def test_a_schedule_entry_after_the_end_is_a_warning_and_the_run_is_its_first_seconds(tmp_path,
+                                                                                      capsys):
+    # docs/scenario_format.md, "Schedule semantics": a shortened scene runs its first
+    # seconds; the entry that would start later is kept, does not act, and is said once.
+    path = tmp_path / "later.toml"
+    path.write_text(TINY + '[[schedule]]\nkind = "vent"\nstart = "20 s"\nduration = "1 s"\n'
+                    'amount = 1e-9\n')
+    assert cli.main(["check", str(path)]) == 0
+    err = capsys.readouterr().err.splitlines()
+    assert err == ["missions: warning: schedule[1].start = 20 s is after the scene's end "
+                   "(duration 1 s): it does not act in this run"]
+    out = tmp_path / "later.nc"
+    assert cli.main(["run", str(path), "-o", str(out), "--quiet"]) == 0
+    assert capsys.readouterr().err.splitlines() == err
+    plain = tmp_path / "plain.toml"
+    plain.write_text(TINY)
+    assert cli.main(["run", str(plain), "-o", str(tmp_path / "plain.nc"), "--quiet"]) == 0
+    with xr.open_dataset(out) as later, xr.open_dataset(tmp_path / "plain.nc") as alone:
+        # the vent never acts: the gas is the run without it, to the last bit
+        np.testing.assert_array_equal(later.cell_gas_mass.values, alone.cell_gas_mass.values)

@@ -120,9 +120,6 @@ FILES = [
      "schedule[1].kind", "missing required field"),
     ("schedule-kind-typo", add('[[schedule]]\nkind = "inflat"\nduration = "1 s"'), (),
      "schedule[1].kind", "did you mean 'inflate'"),
-    ("schedule-start-after-end", add('[[schedule]]\nkind = "inflate"\nstart = "20 s"\n'
-                                     'duration = "1 s"'), (), "schedule[1].start",
-     "within the scene"),
     ("schedule-cell-out-of-range", add('[[schedule]]\nkind = "inflate"\nduration = "1 s"\n'
                                        "cells = [99]"), (), "schedule[1].cells[0]",
      "cell id 0..17"),

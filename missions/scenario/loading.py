@@ -83,6 +83,7 @@ def validated_sections(data: dict[str, Any], file: str) -> dict[str, Any]:
                              file)
     run_bounds.check_fixed_steps(derived["solver"], derived["orbit"], meta.duration, file)
     warnings = run_bounds.check_rupture(structure, derived["schedule"], meta.duration, file)
+    warnings += run_bounds.after_the_end(derived["schedule"], meta.duration)
     if is_naive_time(data.get("scene", {}).get("epoch")):
         warnings.insert(0, f"scene.epoch = {data['scene']['epoch']!s} has no time zone: taken "
                         "as UTC (write it with Z, e.g. 2026-01-01T00:00:00Z)")

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from missions.scenario import sections as sc
-from missions.scenario.errors import FieldPath, ScenarioError
+from missions.scenario.errors import FieldPath, ScenarioError, format_field
 from missions.scenario.limits import MAX_FIXED_STEPS, MAX_SAMPLES
 from missions.scenario.schedule import gas_components, gas_schedule
 from missions.scenario.text_fields import EPOCH_RANGE
@@ -140,3 +140,12 @@ def check_rupture(structure: sc.StructureSection, schedule: Sequence[sc.Schedule
                             "a larger rupture_radius")
     return [f"{text}; stop_on_rupture = false: the run records it and goes on"]
 
+
+
+def after_the_end(schedule: Sequence[sc.ScheduleEntry], duration: float) -> list[str]:
+    """A warning for each schedule entry that starts after the scene's end (s): it is kept
+    but does not act, as when a scene is shortened with ``--set scene.duration`` to run its
+    first seconds (docs/scenario_format.md, "Schedule semantics")."""
+    return [f"{format_field(('schedule', index, 'start'))} = {entry.start:g} s is after the "
+            f"scene's end (duration {duration:g} s): it does not act in this run"
+            for index, entry in enumerate(schedule) if entry.start > duration]

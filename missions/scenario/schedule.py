@@ -54,9 +54,6 @@ def derive_schedule(schedule: Sequence[Mapping[str, Any]], structure: StructureS
     for index, given in enumerate(schedule):
         entry = dict(given)
         where = ("schedule", index)
-        if entry["start"] > duration:
-            raise ScenarioError(file, (*where, "start"), f"expected a start within the scene "
-                                f"(duration {duration:g} s); found {entry['start']:g} s")
         if entry["kind"] == "impact":
             if entry["node"] >= nodes:
                 raise ScenarioError(file, (*where, "node"), f"expected a node id 0..{nodes - 1}; "
