@@ -30,6 +30,12 @@ from .properties import CellProperties, cell_properties, ruptured_cells
 from .ramps import PROFILES, ramp_fraction, ramp_profile
 
 FloatArray = NDArray[np.float64]
+#: A cell state: the cell properties, the sections, and the gas and ramp values they came from.
+_CellState = tuple[CellProperties, SectionProperties, FloatArray, list[FloatArray]]
+#: Cell states a :class:`CellArray` keeps: a step's end ``t`` and the ``t ± δ`` of its gas
+#: power (:mod:`structure.solvers.gas_work`) are asked for in turn, each several times
+#: (docs/performance.md).
+KEPT_STATES = 3
 
 
 @njit(cache=True)
@@ -123,8 +129,9 @@ class CellArray:
         self._control_gas = np.zeros(n)
         self.ruptures: list[tuple[float, list[int]]] = []
         self._cache_t: float | None = None
-        # the cell properties and sections at _cache_t, and the gas and ramp values they came from
-        self._cache: tuple[CellProperties, SectionProperties, FloatArray, list[FloatArray]] | None = None
+        # the cell states last built, the latest first: the cell properties and sections,
+        # and the gas and ramp values they came from; _cache_t is the time of the first
+        self._recent: list[_CellState] = []
         ec, ea = lattice.element_cell, lattice.element_axis
         # For each ramp: the elements it acts on and, per element, the index of its cell
         # in the ramp's selection.
@@ -149,18 +156,20 @@ class CellArray:
         """Per-element sections at ``t`` (the :class:`StructuralModel` provider)."""
         return self._state(t)[1]
 
-    def _state(self, t: float) -> tuple[CellProperties, SectionProperties, FloatArray, list[FloatArray]]:
-        """The cell properties and sections at ``t``, computed only when the gas or a ramp changed."""
-        if self._cache_t == t and self._cache is not None:
-            return self._cache
+    def _state(self, t: float) -> _CellState:
+        """The cell properties and sections at ``t``, computed only when the gas or a ramp
+        changed: a state equal in gas and ramps to one of the last :data:`KEPT_STATES` built
+        is returned as that same object."""
+        if self._cache_t == t and self._recent:
+            return self._recent[0]
         gas = np.asarray(self.gas_mass(t)) + self._control_gas
         ramps = [ramp.value(t) for ramp in self.actuators + self.thermal]
-        if self._cache is not None and np.array_equal(gas, self._cache[2]) and all(
-                np.array_equal(a, b) for a, b in zip(ramps, self._cache[3], strict=False)):
-            # nothing changed since the cached time: the same objects, so the model's
-            # mass and stiffness caches (keyed on the sections object) hold
-            self._cache_t = t
-            return self._cache
+        for kept in self._recent:
+            if np.array_equal(gas, kept[2]) and all(
+                    np.array_equal(a, b) for a, b in zip(ramps, kept[3], strict=False)):
+                # nothing changed since that state: the same objects, so the model's mass
+                # and stiffness caches (keyed on the sections object) hold
+                return self._keep(t, kept)
         props = cell_properties(gas, self.design, kind=self.lattice.cell_kind,
                                 rigid_factor=self.rigid_factor)
         bad = ruptured_cells(props, self.design.rupture_radius)
@@ -169,8 +178,14 @@ class CellArray:
                 raise CellRuptured(bad, props.radius[bad], self.design.rupture_radius, t)
             if not self.ruptures or self.ruptures[-1][1] != bad.tolist():
                 self.ruptures.append((t, bad.tolist()))
-        self._cache_t, self._cache = t, (props, self._sections(t, props), gas, ramps)
-        return self._cache
+        return self._keep(t, (props, self._sections(t, props), gas, ramps))
+
+    def _keep(self, t: float, state: _CellState) -> _CellState:
+        """``state`` as the one at ``t``, first of the :data:`KEPT_STATES` kept."""
+        others = [kept for kept in self._recent if kept is not state]
+        self._recent = [state, *others[:KEPT_STATES - 1]]
+        self._cache_t = t
+        return state
 
     @property
     def control_gas(self) -> FloatArray:
@@ -194,7 +209,7 @@ class CellArray:
                                f"got {moved.shape}")
         self._control_gas = moved.copy()
         self._cache_t = None
-        self._cache = None
+        self._recent = []
 
     def _sections(self, t: float, props: CellProperties) -> SectionProperties:
         """Each element's section from its cell's properties (:func:`_gather_sections`), the

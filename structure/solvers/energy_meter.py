@@ -30,8 +30,9 @@ class EnergyMeter:
         """Book a (re)start at ``t`` from ``state`` and its evaluation ``ev`` (with the
         right-hand rest-length rates), ``h`` (s) the next step's size."""
         model = self.model
-        _, gas_power, _ = self.gas.powers(t, state, h)
-        self.account.restart(model.kinetic_energy(t, state), ev.strain_energy, ev.damping_power,
+        kinetic = model.kinetic_energy(t, state)
+        _, gas_power, _ = self.gas.powers(t, state, h, kinetic)
+        self.account.restart(kinetic, ev.strain_energy, ev.damping_power,
                              model.alpha, self.equation.external_power(state), 0.0, gas_power,
                              self._end(state, ev))
 
@@ -45,10 +46,11 @@ class EnergyMeter:
     def step(self, h: float, start: State, t1: float, state: State, ev: Evaluation) -> None:
         """Book the step of ``h`` (s) from ``start`` to ``state`` at ``t1``, ``ev`` the
         evaluation of its last Newton iteration (replaced by that of ``state`` where the
-        gas powers evaluate it)."""
+        gas powers evaluate it); the kinetic energy of ``state`` is taken once, for the
+        account and the gas powers."""
         model = self.model
         kinetic = model.kinetic_energy(t1, state)
-        left, right, exact = self.gas.powers(t1, state, h)
+        left, right, exact = self.gas.powers(t1, state, h, kinetic)
         ev = ev if exact is None else exact
         mean_kinetic = 0.0
         if model.alpha:

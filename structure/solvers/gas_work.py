@@ -79,11 +79,12 @@ class GasWork:
         """Whether the sections at ``t`` are other than those last booked."""
         return self.model.sections(t) is not self.booked
 
-    def powers(self, t: float, state: State, h: float) -> GasPowers:
+    def powers(self, t: float, state: State, h: float, kinetic: float | None = None) -> GasPowers:
         """``(P⁻, P⁺, ev)`` of ``state`` at ``t`` after a step ``h`` (s; module docstring),
         ``ev`` the evaluation of ``state`` itself (the step's last Newton iteration evaluated
         the state one correction earlier), the only one; ``(0, 0, None)`` without evaluations
-        where the sections at ``t ± δ`` are those at ``t``.  The sections at ``t`` are booked
+        where the sections at ``t ± δ`` are those at ``t``.  ``kinetic``: ``T`` (J) of
+        ``state`` at ``t`` where the caller has it.  The sections at ``t`` are booked
         last, so a provider that caches one time holds ``t``."""
         model = self.model
         sections = model.sections
@@ -92,7 +93,9 @@ class GasWork:
         if sections(t - delta) is now and sections(t + delta) is now:
             self.mark(t)
             return 0.0, 0.0, None
-        kinetic, ev = self._evaluated(t, state)
+        if kinetic is None:
+            kinetic = model.kinetic_energy(t, state)
+        ev = model.evaluate(t, state)
         d = ev.deformation
         assert d is not None, "the model's evaluations carry their edge deformations"
         before = model.kinetic_energy(t - delta, state) + self.strain_energy(t - delta, d)
