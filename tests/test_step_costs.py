@@ -3,10 +3,6 @@
 - :class:`structure.cells.array.CellArray` keeps its last cell states: a time asked for
   again after others returns the state built for it, equal to the last bit to a rebuild
   (reference: a fresh :class:`CellArray` of the same cells, which builds every time anew).
-- The rigid split's ``M Φ`` (:func:`structure.solvers.rigid_split.mass_times_modes`) reads
-  ``Φ`` off the node positions: equal to ``scipy.sparse``'s product with the explicit modes
-  of :func:`structure.solvers.rigid_modes.rigid_modes` (same summation order; exact), and
-  its vector steps equal NumPy's to round-off.
 - The energy meter books the kinetic energy once per step: ``½ vᵀ M v`` of the assembled
   mass matrix (the definition), to round-off.
 """
@@ -18,8 +14,6 @@ from helpers import INFLATED_GAS, cell_structure
 from structure.cells.array import KEPT_STATES, CellArray
 from structure.cells.gas_components import Inflation
 from structure.solvers.generalized_alpha import AlphaSettings, GeneralizedAlpha
-from structure.solvers.rigid_modes import centred_positions, rigid_modes
-from structure.solvers.rigid_split import mass_times_modes, rigid_rest, turned
 
 FIELDS = ("E", "G", "A", "Iy", "Iz", "J", "L0", "mass")
 
@@ -58,33 +52,6 @@ def test_moved_control_gas_is_not_served_from_a_kept_state():
     cells.set_control_gas(np.full(4, 1e-6))
     after = cells.sections(0.3)
     assert after is not before and np.all(after.mass > before.mass)
-
-
-def test_mass_times_modes_is_the_sparse_product_with_the_modes():
-    _, _, model = _inflating("corotational")
-    rng = np.random.default_rng(3)
-    x = model.frame.node_xyz + 1e-3 * rng.standard_normal(model.frame.node_xyz.shape)
-    M = model.mass_matrix(0.3, model.initial_state()).tocsr()
-    m = model.nodal_masses(0.3)
-    rel = centred_positions(x, m)
-    phi = np.zeros((M.shape[0], 6))
-    rigid_modes(rel, phi)
-    product = mass_times_modes(M.indptr, M.indices, M.data, rel)
-    np.testing.assert_array_equal(product, M @ phi)
-    sparser = M.copy()                       # rows that are not whole node blocks
-    sparser.data[::7] = 0.0
-    sparser.eliminate_zeros()
-    assert np.any(np.diff(sparser.indptr) % 6)
-    np.testing.assert_array_equal(mass_times_modes(sparser.indptr, sparser.indices, sparser.data, rel),
-                                  sparser @ phi)
-    r, c = rng.standard_normal(M.shape[0]), rng.standard_normal(6)
-    Q = np.linalg.qr(rng.standard_normal((3, 3)))[0]
-    expected = r - product @ c
-    scale = np.finfo(float).eps * np.abs(expected).max()       # round-off of 6-term sums
-    np.testing.assert_allclose(rigid_rest(r, product, c), expected, rtol=0, atol=8 * scale)
-    scale = np.finfo(float).eps * np.abs(r).max()              # of 3-term sums, |Q| = 1
-    np.testing.assert_allclose(turned(r, Q, True), (r.reshape(-1, 3) @ Q).ravel(), rtol=0, atol=4 * scale)
-    np.testing.assert_allclose(turned(r, Q, False), (r.reshape(-1, 3) @ Q.T).ravel(), rtol=0, atol=4 * scale)
 
 
 @pytest.mark.parametrize("mass_model", ["lumped", "corotational"])

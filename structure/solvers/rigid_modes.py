@@ -46,7 +46,7 @@ def rigid_modes(rel: Array, phi: Array) -> None:
     """The modes ``Φ`` (6n × 6) of nodes at ``rel`` (n, 3) from the centre of mass into ``phi``
     (zeros, or an earlier result: every non-zero entry is written): the explicit matrix the
     one-pass products here and in :mod:`structure.solvers.rigid_split` stand for, and are
-    tested against (``tests/test_rigid_modes.py``, ``tests/test_step_costs.py``)."""
+    tested against (``tests/test_rigid_modes.py``)."""
     for i in range(rel.shape[0]):
         row = 6 * i
         for k in range(6):
