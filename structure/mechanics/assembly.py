@@ -123,6 +123,17 @@ class SparsePattern:
         scatter_add(self._scatter, np.ravel(element_matrices), data)
         if diagonal is not None:
             data[self._diag_pos] += diagonal
+        return self.matrix(data)
+
+    @property
+    def scatter(self) -> IndexArray:
+        """The position in the data array of every element entry (e k k,), element by element,
+        each element's ``k × k`` entries row by row: for a loop that adds the entries as it
+        computes them (:func:`structure.mechanics.mass_kernel.axis_mass_matrix_kernel`)."""
+        return self._scatter
+
+    def matrix(self, data: FloatArray) -> sp.csr_matrix:
+        """The CSR matrix with the entries ``data`` (nnz,) aligned with :attr:`indices`."""
         return sp.csr_matrix((data, self.indices, self.indptr), shape=(self.n_dof, self.n_dof))
 
     def assemble_vector(self, element_vectors: FloatArray) -> FloatArray:

@@ -92,8 +92,8 @@ from .axis_mass import (
 )
 from .beams import SectionProperties, consistent_mass, lumped_mass
 from .mass_kernel import (
-    axis_mass_blocks_kernel,
     axis_mass_kernel,
+    axis_mass_matrix_kernel,
     edge_axis_mass_coefficients,
     lumped_nodal_sums,
 )
@@ -212,12 +212,15 @@ class CompiledCorotationalMass(CorotationalMass):
         return alpha, beta, gamma
 
     def matrix(self, p: SectionProperties, x: FloatArray) -> sp.csr_matrix:
-        """``M(r)`` at the chords of ``x``, assembled: the blocks in one compiled loop."""
-        model = self._model
-        coefficients = self._coefficients(p)
-        blocks = np.empty((len(model._edge_nodes), 12, 12))
-        axis_mass_blocks_kernel(*coefficients, np.ascontiguousarray(x), model._edge_nodes, blocks)
-        return model.pattern.assemble_matrix(blocks)
+        """``M(r)`` at the chords of ``x``, assembled in one compiled loop that scatters each
+        block entry as it computes it (:func:`~structure.mechanics.mass_kernel.axis_mass_matrix_kernel`;
+        the sums of :meth:`~structure.mechanics.assembly.SparsePattern.assemble_matrix` of the
+        blocks, to the last bit, without the (E, 12, 12) blocks: docs/performance.md)."""
+        pattern = self._model.pattern
+        data = np.zeros(pattern.nnz)
+        axis_mass_matrix_kernel(*self._coefficients(p), np.ascontiguousarray(x), self._model._edge_nodes,
+                                pattern.scatter, data)
+        return pattern.matrix(data)
 
     def product(self, p: SectionProperties, x: FloatArray, w: FloatArray,
                 v: FloatArray | None = None) -> FloatArray:

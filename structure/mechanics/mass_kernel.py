@@ -1,6 +1,7 @@
 """Compiled loops (Numba) of the mass models: the corotational mass's coefficients per edge,
-its element blocks and its matrix-free inertia ``M(r) w + g(v)`` summed at the nodes, the
-lumped diagonal, and the nodal mass shares ``Σ m_e/2``.
+its matrix (the element blocks scattered as they are computed) and its matrix-free inertia
+``M(r) w + g(v)`` summed at the nodes, the lumped diagonal, and the nodal mass shares
+``Σ m_e/2``.
 
 The same equations, term by term, as the vectorised functions of
 :mod:`structure.mechanics.axis_mass` and :func:`structure.mechanics.beams.lumped_mass`
@@ -14,6 +15,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 from numpy.typing import NDArray
+
+from .assembly import IndexArray
 
 FloatArray = NDArray[np.float64]
 IntArray = NDArray[np.int64]
@@ -80,26 +83,46 @@ def edge_axis_mass_coefficients(mass: FloatArray, L0: FloatArray, J: FloatArray,
 
 
 @njit(cache=True, error_model="numpy")
-def axis_mass_blocks_kernel(alpha: FloatArray, beta: FloatArray, gamma: FloatArray, x: FloatArray,
-                            edge_nodes: IntArray, out: FloatArray) -> None:
-    """Compiled :func:`~structure.mechanics.axis_mass.axis_mass_blocks` at the chords of the
-    configuration ``x`` (n, 3) into ``out`` (e, 12, 12): block ``(i, j)`` is
-    ``α_ij I + β_ij r rᵀ + γ_ij [r]×``."""
+def axis_mass_matrix_kernel(alpha: FloatArray, beta: FloatArray, gamma: FloatArray, x: FloatArray,
+                            edge_nodes: IntArray, scatter: IndexArray, data: FloatArray) -> None:
+    """The blocks ``α_ij I + β_ij r rᵀ + γ_ij [r]×`` of
+    :func:`~structure.mechanics.axis_mass.axis_mass_blocks` at the chords of the configuration
+    ``x`` (n, 3), each entry added as it is computed into the CSR ``data`` array (zeroed) at its
+    position ``scatter[144 e + 12 row + col]``
+    (:attr:`structure.mechanics.assembly.SparsePattern.scatter`), without the (e, 12, 12)
+    blocks array (docs/performance.md, "Mass assembly only where it is used").
+
+    The sums of :func:`~structure.mechanics.assembly.scatter_add` of the (e, 12, 12) blocks
+    with the entries ``(α_ij δ_km + β_ij r_k r_m) + γ_ij [r]×_km``, to the last bit: the same
+    entries added to each position in the same (element) order.  It takes the structure of the
+    coefficients (``α``, ``β`` between like nodal vectors, ``γ`` between a translation and a
+    rotation; zero, i.e. ``+0.0``, elsewhere): the terms that are zero are left out, which
+    changes no sum, as no entry nor partial sum is ``−0.0`` (``+0.0 + y`` is ``−0.0`` only
+    for ``y = −0.0``); and block ``(j, i)`` is block ``(i, j)`` transposed, computed once
+    (``γ_ji = −γ_ij`` and ``[r]×ᵀ = −[r]×`` exactly)."""
     r = np.empty(3)
-    skew = np.empty((3, 3))
-    for e in range(out.shape[0]):
+    for e in range(edge_nodes.shape[0]):
         _edge_axes(x, edge_nodes[e, 0], edge_nodes[e, 1], r)
-        skew[0, 0] = skew[1, 1] = skew[2, 2] = 0.0
-        skew[0, 1], skew[0, 2] = -r[2], r[1]
-        skew[1, 0], skew[1, 2] = r[2], -r[0]
-        skew[2, 0], skew[2, 1] = -r[1], r[0]
+        base = 144 * e
         for i in range(4):
-            for j in range(4):
-                a, b, g = alpha[e, i, j], beta[e, i, j], gamma[e, i, j]
-                for k in range(3):
-                    for m in range(3):
-                        out[e, 3 * i + k, 3 * j + m] = ((a if k == m else 0.0) + b * (r[k] * r[m])
-                                                        + g * skew[k, m])
+            for j in range(i, 4):
+                ij = base + 36 * i + 3 * j           # entry (3i, 3j); (3j, 3i) at base + 36 j + 3 i
+                ji = base + 36 * j + 3 * i
+                if (i - j) % 2 == 0:                 # like vectors: α δ + β r rᵀ (symmetric)
+                    a, b = alpha[e, i, j], beta[e, i, j]
+                    for k in range(3):
+                        for m in range(3):
+                            value = (a if k == m else 0.0) + b * (r[k] * r[m])
+                            data[scatter[ij + 12 * k + m]] += value
+                            if i != j:
+                                data[scatter[ji + 12 * m + k]] += value
+                else:                                # γ [r]×, its zero diagonal left out
+                    g = gamma[e, i, j]
+                    for k, m, s in ((0, 1, -r[2]), (0, 2, r[1]), (1, 0, r[2]),
+                                    (1, 2, -r[0]), (2, 0, -r[1]), (2, 1, r[0])):
+                        value = 0.0 + g * s
+                        data[scatter[ij + 12 * k + m]] += value
+                        data[scatter[ji + 12 * m + k]] += value
 
 
 @njit(cache=True, error_model="numpy")
