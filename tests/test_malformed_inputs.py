@@ -243,9 +243,13 @@ def test_malformed_override_blames_the_override(tmp_path, overrides, source, fie
 def test_lattice_bound_is_the_stated_per_dof_estimate():
     # 6 DOF per node, (nx+1)(ny+1)(nz+1) nodes: 3 x 3 x 2 cells -> 4·4·3 = 48 nodes, 288 DOF.
     assert lattice_dof((3, 3, 2)) == 288
-    check_lattice((3, 3, 2), "f", ("structure", "cells"), memory=288 * 50_000)
-    with pytest.raises(ScenarioError, match=r"needs about 0\.0144 GB"):
-        check_lattice((3, 3, 2), "f", ("structure", "cells"), memory=288 * 50_000 - 1)
+    # The estimate: 0.3 GB + 10 kB per DOF (missions.scenario.limits, measured up to 1 M DOF).
+    need = 300_000_000 + 288 * 10_000
+    check_lattice((3, 3, 2), "f", ("structure", "cells"), memory=need)
+    with pytest.raises(ScenarioError, match=r"needs about 0\.303 GB \(0\.3 GB and 10 kB per"):
+        check_lattice((3, 3, 2), "f", ("structure", "cells"), memory=need - 1)
+    # the 236 x 236 x 2 sheet (1,011,042 DOF; docs/scaling.md): 10.4 GB, run here in 6.58 GB
+    check_lattice((236, 236, 2), "f", ("structure", "cells"), memory=10_500_000_000)
 
 
 def missions(*args, cwd=None):

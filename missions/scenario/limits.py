@@ -7,11 +7,11 @@ work is spent on it.
 * :data:`MAX_NESTING` — the deepest table/array nesting a scenario needs is 4
   (``structure.kinds[0].cells.center``); Python's TOML parser recurses once
   per level and fails at about 1,000.
-* :data:`BYTES_PER_DOF` — the memory a run needs per degree of freedom
-  (6 per node, ``6 (nx+1)(ny+1)(nz+1)`` for a lattice of ``nx × ny × nz``
-  cells): the sparse tangent matrix and its LU factors, the integrator's state
+* :data:`BASE_BYTES`, :data:`BYTES_PER_DOF` — the memory a run needs, a base and per degree
+  of freedom (6 per node, ``6 (nx+1)(ny+1)(nz+1)`` for a lattice of ``nx × ny × nz``
+  cells): the sparse tangent matrix and its factor, the integrator's state
   vectors and the recorder's samples.  A lattice is refused when
-  ``BYTES_PER_DOF × DOF`` exceeds the memory available on this machine.
+  ``BASE_BYTES + BYTES_PER_DOF × DOF`` exceeds the memory available on this machine.
 * :data:`MAX_FIXED_STEPS`, :data:`STEP_RESOLUTION` — a step that cannot finish
   the scene (``step = 1e-30 s``) is refused by ``check``.
 * :data:`MAX_SAMPLES` — the dataset samples a run records (``output_interval = 1e-12 s``).
@@ -33,12 +33,14 @@ MAX_FILE_BYTES = 1_000_000
 MAX_EXTENDS_DEPTH = 32
 #: Deepest nesting of tables and arrays in a scenario (or a ``--set`` value).
 MAX_NESTING = 16
-#: Estimated peak memory of a run per degree of freedom, bytes.  Measured (peak RSS
-#: of a 0.5 s ``inflate_sheet`` run above the loaded scene, imports included): 50 kB/DOF
-#: at 10 × 10 × 2 cells (2,178 DOF), 16 kB/DOF at 30 × 30 × 2 (17,298 DOF), 11 kB/DOF
-#: between the two; 50 kB leaves room for the LU fill-in, which grows faster than
-#: linearly with the lattice.
-BYTES_PER_DOF = 50_000
+#: Estimated peak memory of a run: :data:`BASE_BYTES` (the interpreter and its libraries)
+#: plus :data:`BYTES_PER_DOF` per degree of freedom, bytes.  Measured (peak RSS of
+#: ``inflate_sheet`` over the first 2 s of its inflation, docs/scaling.md): 0.29 GB with
+#: nothing loaded; above it 5.9 kB/DOF at 100 × 100 × 2 cells (183,618 DOF, 1.37 GB) and
+#: 6.2 kB/DOF at 236 × 236 × 2 (1,011,042 DOF, 6.58 GB; PARDISO's single-precision factor
+#: 2.5 GB of it); 10 kB leaves room for a double-precision factor's fill.
+BASE_BYTES = 300_000_000
+BYTES_PER_DOF = 10_000
 #: Most fixed steps a run may take: at >= 1 ms of wall time per step on the smallest
 #: lattice, 1e8 steps are more than a day of computing.
 MAX_FIXED_STEPS = 1e8
@@ -64,7 +66,16 @@ DOF_PER_NODE = 6
 
 
 def available_memory() -> int | None:
-    """Physical memory available now, bytes (``None`` where the OS does not say)."""
+    """Memory available now for a new process, bytes: Linux's ``MemAvailable``
+    (``/proc/meminfo``: free memory plus the page cache and reclaimable slabs it can take
+    back), else the free physical pages; ``None`` where the OS says neither."""
+    try:
+        with open("/proc/meminfo", encoding="ascii") as meminfo:
+            for line in meminfo:
+                if line.startswith("MemAvailable:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
     try:
         return os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
     except (ValueError, OSError, AttributeError):
@@ -79,18 +90,18 @@ def lattice_dof(shape: Sequence[int]) -> int:
 
 def check_lattice(shape: Sequence[int], file: str, parts: FieldPath,
                   memory: int | None = None) -> None:
-    """Refuse a lattice whose estimated memory (:data:`BYTES_PER_DOF` per DOF)
-    exceeds ``memory`` (default: :func:`available_memory`)."""
+    """Refuse a lattice whose estimated memory (:data:`BASE_BYTES` + :data:`BYTES_PER_DOF`
+    per DOF) exceeds ``memory`` (default: :func:`available_memory`)."""
     memory = available_memory() if memory is None else memory
     if memory is None:
         return
     dof = lattice_dof(shape)
-    need = BYTES_PER_DOF * dof
+    need = BASE_BYTES + BYTES_PER_DOF * dof
     if need > memory:
         raise ScenarioError(file, parts, f"a lattice of {shape[0]} x {shape[1]} x {shape[2]} "
                             f"cells has {dof:.3g} degrees of freedom and needs about "
-                            f"{need / 1e9:.3g} GB ({BYTES_PER_DOF // 1000} kB per degree of "
-                            f"freedom); this machine has {memory / 1e9:.3g} GB available")
+                            f"{need / 1e9:.3g} GB ({BASE_BYTES / 1e9:.1f} GB and {BYTES_PER_DOF // 1000} "
+                            f"kB per degree of freedom); this machine has {memory / 1e9:.3g} GB available")
 
 
 def nesting_depth(value: object) -> int:
