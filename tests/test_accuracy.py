@@ -38,9 +38,10 @@ def tiny(tmp_path):
 
 def test_error_decreases_as_the_tolerance_tightens(tiny):
     ladder = [Rung(f"tol {t:g}", (f"solver.tolerance={t!r}",)) for t in (1e-3, 1e-4, 1e-5)]
-    # RK45 on the stowed cells needs far more than 0.05 s of wall time: its own budget stops it
+    # a 1 ms budget: stopped on any machine (no RK45 run of the stowed cells is that fast),
+    # not a wall-time margin
     ladder.append(Rung("RK45 stopped", ("solver.integrator=RK45", "solver.adaptive=false"),
-                       budget=0.05))
+                       budget=1e-3))
     seen = []
     study = run_study(tiny, duration=1.25, ladder=ladder, budget=600.0, on_rung=seen.append)
     assert study.reference.rung.overrides == ("solver.tolerance=1e-07",)

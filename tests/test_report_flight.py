@@ -108,8 +108,9 @@ wall times)."""
     for path in flights.values():
         with open_dataset(path) as ds:
             walls.append(float(ds.wall_time.values[-1]) / 50.0)
+    # the recorded wall time formatted as run_cost prints it: an exact comparison of text
+    assert rows["wall time per simulated second (s/s)"] == [f"{w:.4g}" for w in walls]
     per_second = [float(v) for v in rows["wall time per simulated second (s/s)"]]
-    np.testing.assert_allclose(per_second, walls, rtol=1e-3)
     assert rows["shape-control cycles"] == ["2", "1"]
     ratio = next(v for k, v in rows.items() if k.startswith("wall per simulated second ÷ "
                                                             "apophis_concentrator_passive"))
