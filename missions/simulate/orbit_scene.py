@@ -5,7 +5,7 @@ the effects the scene lists)."""
 
 from __future__ import annotations
 
-from datetime import datetime
+from datetime import UTC, datetime
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -152,24 +152,24 @@ KEPLER_SUN_ERROR = ("the planets' perturbations are left out: on 2029-04-13T00:0
                     "1.6 mrad in direction (docs/thesis.md)")
 
 
-#: The epoch (UTC) at which :data:`KEPLER_SUN_ERROR` was measured, and how far from it (days)
-#: a run's epoch may be for the statement to be its own: the error grows with time.
-KEPLER_SUN_ERROR_EPOCH, KEPLER_SUN_ERROR_SPAN_DAYS = "2029-04-13T00:00:00", 1.0
+#: The epoch at which :data:`KEPLER_SUN_ERROR` was measured, and how far from it (days) a
+#: run's epoch may be for the statement to be its own: the error grows with time.
+KEPLER_SUN_ERROR_EPOCH, KEPLER_SUN_ERROR_SPAN_DAYS = datetime(2029, 4, 13, tzinfo=UTC), 1.0
 
 
 def sun_description(sun: SunEphemeris | KeplerSun | FixedSun, epoch: str) -> str:
     """What the Sun of a run from ``epoch`` (the scene's ISO UTC epoch) is, for its dataset's
-    solver settings (``sun``): the ephemeris, or the two-body orbit with its error
+    solver settings (``sun``; ``epoch`` as the schema writes it, ``...Z``): the ephemeris, or
+    the two-body orbit with its error
     (:data:`KEPLER_SUN_ERROR`, said to be unmeasured at an epoch more than
     :data:`KEPLER_SUN_ERROR_SPAN_DAYS` from the one it was measured at), or the fixed table."""
     if isinstance(sun, KeplerSun):
-        run, measured = (datetime.fromisoformat(e).replace(tzinfo=None)   # both UTC
-                         for e in (epoch.rstrip("Z"), KEPLER_SUN_ERROR_EPOCH))
-        gap = run - measured
+        gap = datetime.fromisoformat(epoch) - KEPLER_SUN_ERROR_EPOCH
         days = abs(gap.total_seconds()) / 86400.0       # leap seconds: < 1e-4 day, immaterial
         error = KEPLER_SUN_ERROR if days <= KEPLER_SUN_ERROR_SPAN_DAYS else (
             f"the planets' perturbations are left out; their error is measured only on "
-            f"{KEPLER_SUN_ERROR_EPOCH}Z (docs/thesis.md), {days:.0f} days from this run's epoch: "
+            f"{KEPLER_SUN_ERROR_EPOCH:%Y-%m-%dT%H:%M:%SZ} (docs/thesis.md), {days:.0f} days from "
+            "this run's epoch: "
             "here it is not measured, and it grows with the time from the elements' epoch")
         return f"two-body Kepler orbit of {sun.name} from its shipped elements; {error}"
     if isinstance(sun, SunEphemeris):
