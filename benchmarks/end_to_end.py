@@ -117,7 +117,11 @@ def previous_tree(given: str | None) -> Path:
         return Path(given).resolve()
     tree = Path(tempfile.gettempdir()) / f"cellular-inflatables-{PREVIOUS_COMMIT}"
     if not (tree / "missions" / "cli.py").exists():
-        tree.mkdir(parents=True, exist_ok=True)
+        try:                    # a new folder: never extract into one (or a link) not ours
+            tree.mkdir(parents=True)
+        except FileExistsError:
+            raise SystemExit(f"{tree} exists and holds no release: remove it, or give "
+                             "--previous DIR") from None
         archive = subprocess.run(["git", "-C", str(ROOT), "archive", PREVIOUS_COMMIT],
                                  capture_output=True, check=True).stdout
         subprocess.run(["tar", "-x", "-C", str(tree)], input=archive, check=True)
